@@ -22,6 +22,13 @@ The command line validates them whenever it loads a scenario.
 ``payload_filter_s``        time constant (s) of the estimate of the payload's offset from its model
                             orbit, from the noisy payload measurements (running mean up to this age,
                             then exponential forgetting); ``0`` = ignore the payload measurements
+``disturbance_filter_s``    correlation time (s) of the control model's acceleration error, estimated
+                            by a Kalman filter (:class:`tetheropt.control.base.DisturbanceEstimator`)
+                            and used by the LQR and the MPC; ``0`` = no disturbance estimate
+``disturbance_sigma_m_s2``  the error's expected size (m/s^2): its prior, and how much it may change
+                            over ``disturbance_filter_s``
+``tension_noise_rel``       the controllers' model of their actuators, for that filter: relative
+``tension_lag_s``           tension noise per sample and first-order lag (s)
 ``lqr_position_m``          LQR: capture-point deviation (m) that costs as much as ``lqr_tension_N``
 ``lqr_chain_m``             LQR: deviation of every mass (m) with the same cost (regularisation)
 ``lqr_tension_N``           LQR: tension deviation (N) with the same cost
@@ -69,19 +76,23 @@ class ControlConfig:
     controller: str = "mpc"
     sample_interval_s: float = 10.0
     plan_interval_s: float = 0.0
-    plan_substeps: int = 4
+    plan_substeps: int = 6
     outputs_per_sample: int = 10
     payload_filter_s: float = 120.0
+    disturbance_filter_s: float = 60.0
+    disturbance_sigma_m_s2: float = 0.01
+    tension_noise_rel: float = 0.01
+    tension_lag_s: float = 0.0
     lqr_position_m: float = 1.0
     lqr_chain_m: float = 100.0
     lqr_tension_N: float = 100.0
     mpc_horizon_s: float = 0.0
     mpc_fine_samples: int = 1
-    mpc_substeps: int = 4
+    mpc_substeps: int = 6
     mpc_move_N: float = 0.0
     mpc_hessian: str = "exact"
     mpc_tol: float = 1e-8
-    mpc_max_iter: int = 100
+    mpc_max_iter: int = 200
     mpc_budget_s: float = 0.0
     mpc_fallback: str = "previous"
     mpc_compile: bool = True
@@ -94,7 +105,8 @@ class ControlConfig:
             v = number(key(name), getattr(self, name))
             require(v > 0, key(name), f"must be positive, got {v}")
             object.__setattr__(self, name, v)
-        for name in ("plan_interval_s", "payload_filter_s", "mpc_horizon_s", "mpc_move_N", "mpc_budget_s"):
+        for name in ("plan_interval_s", "payload_filter_s", "disturbance_filter_s", "disturbance_sigma_m_s2",
+                     "tension_noise_rel", "tension_lag_s", "mpc_horizon_s", "mpc_move_N", "mpc_budget_s"):
             v = number(key(name), getattr(self, name))
             require(v >= 0, key(name), f"must be >= 0, got {v}")
             object.__setattr__(self, name, v)

@@ -71,13 +71,14 @@ class RendezvousResult:
         }
 
 
-def _jsonable(obj: Any) -> Any:
+def jsonable(obj: Any) -> Any:
+    """``obj`` with NumPy values as plain Python ones and non-finite floats as ``None`` (JSON)."""
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
+        return jsonable(obj.tolist())
     if isinstance(obj, (np.integer,)):
         return int(obj)
     if isinstance(obj, (np.floating, float)):
@@ -93,7 +94,8 @@ def named_columns(names: list[str], values: np.ndarray) -> dict[str, np.ndarray]
     return {name: values[i] for i, name in enumerate(names)}
 
 
-def _write_table(path: Path, columns: dict[str, np.ndarray]) -> None:
+def write_table(path: Path, columns: dict[str, np.ndarray]) -> None:
+    """Write equal-length numeric ``columns`` as a CSV table (header row; ``repr`` of each float)."""
     names = list(columns)
     data = np.column_stack([np.asarray(columns[k], dtype=float) for k in names]) if names else np.empty((0, 0))
     with path.open("w", newline="") as fh:
@@ -153,9 +155,9 @@ def save_result(result: RendezvousResult, out: str | Path, force: bool = False) 
     out = prepare_output(out, force)
     staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.staging-"))
     try:
-        (staging / "result.json").write_text(json.dumps(_jsonable(result.meta()), indent=2, allow_nan=False))
+        (staging / "result.json").write_text(json.dumps(jsonable(result.meta()), indent=2, allow_nan=False))
         for name in TABLES:
-            _write_table(staging / f"{name}.csv", result.table(name))
+            write_table(staging / f"{name}.csv", result.table(name))
         commit_folder(staging, out)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)

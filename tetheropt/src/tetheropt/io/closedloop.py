@@ -1,0 +1,111 @@
+"""Closed-loop data: one run of a controller in the truth simulator, and the folders it lives in.
+
+A closed-loop folder (a run, or a plan) is written like a result folder
+(:mod:`tetheropt.io.results`): ``result.json`` (``"kind"``, format version, metadata in
+physical units) and one CSV table per entry of ``tables``, staged next to the destination and
+renamed into place, so an interrupted save leaves the old folder or the new one, never a
+mixture; an existing folder is only replaced with ``force=True``.
+
+:class:`ClosedLoopResult` tables:
+
+* ``samples``: one row per control sample ``k`` (the sample ``[t_k, t_k + dt]``): time, the
+  commanded and applied tensions (N), what the controller saw (measured distance, estimated
+  payload offset), the truth at the sample's start (distance, lengths, spool tensions), the
+  truth's extremes over the sample (tension, reel rate, slack events) and the controller's
+  diagnostics (for the receding-horizon controller: re-solve wall time, iterations, success,
+  fallback, overrun);
+* ``dense``: the truth every ``dt / outputs_per_sample``: the true capture-point to payload
+  distance (m), every mass and the payload in the mother's Hill frame (m), spool tensions (N),
+  reel rates (m/s) and paid-out lengths (m).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .results import commit_folder, jsonable, prepare_output, read_table, write_table
+
+FORMAT_VERSION = 1
+RUN_KIND = "closedloop"
+
+
+def save_folder(out: str | Path, kind: str, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]],
+                force: bool = False) -> Path:
+    """Write ``result.json`` (``meta`` with ``kind`` and the table names) and one CSV per table
+    into the folder ``out``, atomically (see the module docstring)."""
+    out = prepare_output(out, force)
+    staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.staging-"))
+    try:
+        head = {"kind": kind, "format_version": FORMAT_VERSION, "tables": list(tables), **meta}
+        (staging / "result.json").write_text(json.dumps(jsonable(head), indent=2, allow_nan=False))
+        for name, columns in tables.items():
+            write_table(staging / f"{name}.csv", columns)
+        commit_folder(staging, out)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return out
+
+
+def load_folder(folder: str | Path, kind: str) -> tuple[dict[str, Any], dict[str, dict[str, np.ndarray]]]:
+    """``(meta, tables)`` of a folder written by :func:`save_folder` with this ``kind``."""
+    folder = Path(folder)
+    path = folder / "result.json"
+    if not path.is_file():
+        raise FileNotFoundError(f"{folder} is not a {kind} folder (no result.json)")
+    meta = json.loads(path.read_text())
+    if meta.get("kind") != kind or meta.get("format_version") != FORMAT_VERSION:
+        raise ValueError(f"{path}: not a {kind} folder (kind {meta.get('kind')!r}, format_version {meta.get('format_version')!r})")
+    return meta, {name: read_table(folder / f"{name}.csv") for name in meta["tables"]}
+
+
+@dataclass
+class ClosedLoopResult:
+    """One closed-loop run (see the module docstring for the tables).
+
+    ``meta`` holds the scenario (with its closed-loop tables), the controller, the run index
+    and seeds, the uncertainty realisation, the plan's summary, ``status`` (``"ok"``, or
+    ``"sim_error"`` / ``"controller_error"`` with ``error``: the run stopped early), the
+    metrics (:func:`tetheropt.workflows.closedloop.run_metrics`), the truth's integrator
+    statistics, per-sample statuses of the re-solves (``resolve_status``), the events (failed
+    or late re-solves and what was applied instead) and the wall time.
+    """
+
+    meta: dict[str, Any]
+    samples: dict[str, np.ndarray] = field(default_factory=dict)
+    dense: dict[str, np.ndarray] = field(default_factory=dict)
+
+    @property
+    def controller(self) -> str:
+        return str(self.meta["controller"])
+
+    @property
+    def metrics(self) -> dict[str, Any]:
+        return self.meta["metrics"]
+
+    @property
+    def ok(self) -> bool:
+        return self.meta.get("status") == "ok"
+
+
+def save_run(result: ClosedLoopResult, out: str | Path, force: bool = False) -> Path:
+    """Write a run to the folder ``out`` atomically."""
+    return save_folder(out, RUN_KIND, result.meta, {"samples": result.samples, "dense": result.dense}, force)
+
+
+def load_run(folder: str | Path) -> ClosedLoopResult:
+    """Load a folder written by :func:`save_run`."""
+    meta, tables = load_folder(folder, RUN_KIND)
+    for key in ("kind", "format_version", "tables"):
+        meta.pop(key, None)
+    return ClosedLoopResult(meta, tables.get("samples", {}), tables.get("dense", {}))
+
+
+__all__ = ["ClosedLoopResult", "load_folder", "load_run", "save_folder", "save_run"]
