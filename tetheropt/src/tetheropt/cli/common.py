@@ -140,6 +140,7 @@ OPTION_KEYS = {
     "degree": ("--degree", "mesh.degree"),
     "intervals": ("--intervals", "mesh.intervals"),
     "scheme": ("--scheme", "mesh.scheme"),
+    "tensions": ("--tensions", "control.representation"),
 }
 
 
@@ -159,16 +160,23 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         if getattr(args, "degree", None) not in (None, args.nodes):
             raise ScenarioError(f"--nodes {args.nodes} and --degree {args.degree} disagree; give --degree only")
         args.degree = args.nodes
-    for attr, (option, key) in OPTION_KEYS.items():
-        value = getattr(args, attr, None)
-        if value is not None:
-            try:
-                sc = sc.updated({key: value})
-            except ScenarioError as exc:
-                raise ScenarioError(f"{option} {value!r}: {exc}") from None
-    if getattr(args, "refine", False):
-        sc = sc.updated({"mesh.refine": True})
-    return sc
+    given = {attr: getattr(args, attr) for attr in OPTION_KEYS if getattr(args, attr, None) is not None}
+    try:  # together first: e.g. --controls polynomial --scheme lgl is valid only as a pair
+        return _with_refine(args, sc.updated({OPTION_KEYS[a][1]: v for a, v in given.items()}) if given else sc)
+    except ScenarioError:
+        pass
+    for attr, value in given.items():  # one at a time, to name the option that is wrong
+        option, key = OPTION_KEYS[attr]
+        try:
+            sc = sc.updated({key: value})
+        except ScenarioError as exc:
+            raise ScenarioError(f"{option} {value!r}: {exc}") from None
+    return _with_refine(args, sc)
+
+
+def _with_refine(args: argparse.Namespace, sc: Scenario) -> Scenario:
+    """``sc`` with ``mesh.refine`` set when ``--refine`` was given."""
+    return sc.updated({"mesh.refine": True}) if getattr(args, "refine", False) else sc
 
 
 def output_dir(args: argparse.Namespace, sc: Scenario, kind: str) -> Path:
@@ -189,7 +197,10 @@ def nonempty_str(text: str) -> str:
 
 def add_scenario_args(p: argparse.ArgumentParser, mesh: bool = True) -> None:
     """The scenario argument and the options that override its keys (``mesh``: the mesh options)."""
-    p.add_argument("scenario", nargs="?", help="scenario TOML file (default: the note's scenario)")
+    p.add_argument(
+        "scenario", nargs="?", help="scenario TOML file, or a shipped scenario name (note, note-replica, note-tip; "
+        "default: note)"
+    )
     p.add_argument("--capture", type=nonempty_str,
                    help="capture mass: tip, am, or an index 1..n (overrides tether.capture)")
     if mesh:
@@ -198,6 +209,11 @@ def add_scenario_args(p: argparse.ArgumentParser, mesh: bool = True) -> None:
         p.add_argument("--nodes", type=positive_int, help="deprecated alias of --degree")
         p.add_argument("--intervals", type=positive_int, help="number of mesh intervals (overrides mesh.intervals)")
         p.add_argument("--scheme", choices=("lgl", "lgr"), help="collocation scheme (overrides mesh.scheme)")
+        p.add_argument(
+            "--tensions",
+            choices=("constant", "linear", "polynomial"),
+            help="how the tensions are represented and commanded (overrides control.representation)",
+        )
     p.add_argument("--out", help="output folder (default: results/<name>-<command>-<capture>)")
     p.add_argument("--force", action="store_true",
                    help="replace an existing output folder, if it is a tetheropt result folder")

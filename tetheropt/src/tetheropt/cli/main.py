@@ -40,7 +40,8 @@ from .common import (
 )
 
 HINTS = {
-    "Maximum_Iterations_Exceeded": "raise solver.max_iter, or start from another guess (guess.theta_rad)",
+    "Maximum_Iterations_Exceeded": "raise solver.max_iter, start from another guess (guess.kind, guess.theta_rad), "
+    "or accept an acceptable point (solver.acceptable_tol, solver.acceptable_obj_change_tol)",
     "Infeasible_Problem_Detected": "check the bounds: tension_bounds, length_bounds_km, angle_bound_rad",
     "Restoration_Failed": "try another guess (guess.theta_rad / guess.lengths_km) or fewer nodes",
     "Error_In_Step_Computation": "try a multi-interval mesh (--intervals) or another guess",
@@ -62,8 +63,13 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
     sc = scenario_from_args(args)
     out = claim_result_folder(output_dir(args, sc, "solve"), args.force)
-    refine = ", refined" if sc.refine else ""
-    print(f"solving '{sc.name}' (capture {sc.capture}, {sc.intervals} x degree {sc.degree} {sc.scheme.upper()}{refine}) ...")
+    refine = f", refined (budget {sc.refine_budget_s:g} s)" if sc.refine else ""
+    if sc.commands:
+        setup = (f"{sc.representation} tensions, {sc.commands} commands every {sc.command_period_s:.3g} s, "
+                 f"{sc.mesh_intervals} x degree {sc.degree} {sc.scheme.upper()}")
+    else:
+        setup = f"polynomial tensions, {sc.intervals} x degree {sc.degree} {sc.scheme.upper()}"
+    print(f"solving '{sc.name}' (capture {sc.capture}, {setup}{refine}) ...")
     result = solve_scenario(sc, progress=progress_printer(args))
     print(summary_table(result))
     _write(result, out, args.force, not args.no_plots)

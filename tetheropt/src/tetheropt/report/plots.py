@@ -18,6 +18,7 @@ returns its path.
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Sequence
 
@@ -45,7 +46,8 @@ def label(result: RendezvousResult) -> str:
     node = result.summary["capture_node"]
     n = result.summary["n_segments"]
     where = "tip" if node == n else ("AM" if node == 1 else f"mass {node}")
-    text = f"{result.scenario.get('name', 'scenario')}: capture at {where}"
+    name = re.sub(r"-[0-9a-f]{12}$", "", str(result.scenario.get("name", "scenario")))  # a sweep case's id
+    text = f"{name}: capture at {where}"
     if result.kind == "simulation":
         text += f", simulated ({result.summary.get('source', 'open loop')})"
     return text
@@ -108,20 +110,37 @@ def distance_figure(results: Sequence[RendezvousResult]) -> plt.Figure:
     return fig
 
 
+def tension_kind(result: RendezvousResult) -> str:
+    """How the result's tensions are represented: "constant, 3.01 s", "polynomial", ..."""
+    ver = result.summary.get("verification") or {}
+    kind = ver.get("representation")
+    if not kind:
+        return "applied"
+    return f"{kind}, {ver['command_period_s']:.3g} s" if ver.get("command_period_s") else kind
+
+
 def tensions_figure(results: Sequence[RendezvousResult]) -> plt.Figure:
-    """Tension per segment (N) vs time (Fig. 4): the applied controls on the dense grid (line)
-    and the control nodes (dots), with the lower bound (and the upper one where the tensions
-    come near it)."""
+    """Tension per segment (N) vs time (Fig. 4): the tensions as applied (flown: the commands,
+    clipped to the bounds) on the dense grid (line) and the control nodes (dots, up to 120 of
+    them), with the lower bound (and the upper one where the tensions come near it). For
+    polynomial tensions the transcribed polynomial is dotted where it leaves the bounds, and
+    the axis is then symmetric-logarithmic (linear below 1 N)."""
     n = max(r.summary["n_segments"] for r in results)
     fig, axes = plt.subplots(n, 1, figsize=(7.5, 2.6 * n + 0.8), sharex=True, squeeze=False)
+    compression = False
     for i, r in enumerate(results):
         scale = units(r)["tension_unit_N"]
         lo, hi = (v * scale for v in r.scenario["tether"]["tension_bounds"])
         for j in range(r.summary["n_segments"]):
             ax = axes[j, 0]
             t_n = r.dense[f"u{j + 1}"] * scale
-            ax.plot(r.dense["time_min"], t_n, color=f"C{i}", lw=1.2, label=label(r))
-            if r.kind == "solution" and f"u{j + 1}" in r.controls:
+            ax.plot(r.dense["time_min"], t_n, color=f"C{i}", lw=1.2, label=f"{label(r)}: {tension_kind(r)}")
+            raw = r.dense.get(f"u{j + 1}_transcribed")
+            if raw is not None:  # polynomial tensions: the polynomial itself, where it leaves the bounds
+                ax.plot(r.dense["time_min"], raw * scale, ":", color=f"C{i}", lw=0.9,
+                        label=f"{label(r)}: the transcribed polynomial (negative = compression)")
+                compression = compression or bool(np.nanmin(raw) < 0)
+            if r.kind == "solution" and f"u{j + 1}" in r.controls and r.controls["nu"].size <= 120:
                 ax.plot(r.controls["time_min"], r.controls[f"u{j + 1}"] * scale, ".", color=f"C{i}", ms=3)
             ax.axhline(lo, color="0.45", lw=0.8, ls=":")
             level = ax.get_yaxis_transform()
@@ -133,6 +152,8 @@ def tensions_figure(results: Sequence[RendezvousResult]) -> plt.Figure:
         axes[j, 0].set_ylabel(f"T{j + 1} (N)")
         axes[j, 0].grid(True, alpha=0.3)
         axes[j, 0].set_title(f"({chr(97 + j)}) tension in segment {j + 1}", fontsize=9)
+        if compression:  # symmetric-logarithmic, linear below 1 N: compression and kN peaks both show
+            axes[j, 0].set_yscale("symlog", linthresh=1.0)
     if any(r.kind == "solution" for r in results):
         axes[0, 0].plot([], [], ".", color="0.3", ms=3, label="control nodes")
     axes[-1, 0].set_xlabel("time from nominal rendezvous (min)")

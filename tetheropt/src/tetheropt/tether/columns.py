@@ -29,10 +29,19 @@ COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("distance_m", "m", "capture mass to payload distance at the state nodes (collocated solution)"),
     ("distance_coll_m", "m", "capture mass to payload distance of the collocated solution (state polynomials)"),
     ("distance_prop_m", "m", "capture mass to payload distance of the independent propagation"),
-    ("u{j}", "m_1 omega^2 L", "nondimensional tension of segment j (x units.tension_unit_N = newtons)"),
+    ("u{j}", "m_1 omega^2 L", "nondimensional tension of segment j (x units.tension_unit_N = newtons): in "
+     "controls.csv the commanded values (constant: held from this row's nu to the next; linear: the values at the "
+     "breaks; polynomial: the node values), in dense.csv the tension as applied (clipped to the bounds)"),
+    ("u{j}_transcribed", "m_1 omega^2 L", "polynomial tensions only: the transcribed polynomial of segment j on "
+     "the dense grid, unclipped (where it leaves the bounds it is not a tension a tether can apply)"),
     ("tension{j}_N", "N", "tension of segment j"),
-    ("costate_{state}", "L^2 rad per unit of the state", "costate estimate of that state (covector mapping "
-     "lambda = -nu / w of the defect multipliers) at the collocation points"),
+    ("costate_{state}", "L^2 rad per unit of the state", "costate of that state along the flown trajectory: the "
+     "adjoint ODE integrated backwards (DOP853) along the independent propagation, lambda(nu_f) = 0"),
+    ("covector_{state}", "L^2 rad per unit of the state", "the NLP's costate estimate of that state (covector "
+     "mapping lambda = -nu / w of the defect multipliers) at the collocation points (polynomial tensions)"),
+    ("sigma_u{j}", "L^2 per unit of u_j", "switching function of segment j along the flown trajectory, "
+     "dH/du_j = lambda^T df/du_j: a minimising tension is at its lower bound where it is > 0, at its upper "
+     "bound where it is < 0"),
     ("{state}_coll", "as {state}", "that state on the dense grid, from the collocated solution (state polynomials)"),
     ("{state}_prop", "as {state}", "that state on the dense grid, from the independent propagation"),
 )
