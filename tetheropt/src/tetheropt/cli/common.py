@@ -1,19 +1,132 @@
-"""Pieces every ``tetheropt`` sub-command shares: exit codes, scenario options, output folders.
-
-Exit codes: 0 success; 1 the NLP solver failed (IPOPT's status is printed); 2 bad input
-(scenario, arguments, existing output folder); 3 solved but the independent propagation does
-not confirm the solution (``verify.tolerance_m``).
+"""Pieces every ``tetheropt`` sub-command shares: exit codes, common options, scenario options,
+output folders, progress on stderr, signals and warnings.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
+import sys
+import threading
+import time
+import warnings
+from contextlib import contextmanager
 from importlib import resources
 from pathlib import Path
+from typing import Iterator
 
-from ..tether.scenario import Scenario, load_scenario
+from ..io.outputs import OutputPathError
+from ..tether.scenario import Scenario, ScenarioError, load_scenario
 
-EXIT_SOLVER, EXIT_INPUT, EXIT_UNVERIFIED = 1, 2, 3
+EXIT_SOLVER, EXIT_INPUT, EXIT_UNVERIFIED, EXIT_INTERNAL = 1, 2, 3, 4
+#: exit codes of a command stopped by Ctrl-C (SIGINT) or SIGTERM (128 + the signal number)
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
+
+#: the exit codes, as ``tetheropt --help`` and the README state them
+EXIT_CODES = """exit codes:
+  0    success
+  1    a numerical failure: IPOPT did not converge (its status and a hint are printed), a
+       propagation spent its step or wall-clock budget, or a sweep's backend failed
+  2    bad input: an option, scenario key, file, output folder or scheduler address (named)
+  3    solved, but not confirmed: the independent propagation disagrees (solve); some cases are
+       not verified or failed (sweep); no start is verified (multistart)
+  4    internal error (a bug): one line; rerun with --debug for the traceback
+  130  interrupted (Ctrl-C)
+  143  stopped by SIGTERM
+with 130 and 143, finished work is kept, workers are stopped, unfinished output is removed"""
+
+
+def add_common_args(p: argparse.ArgumentParser) -> None:
+    """``--quiet`` and ``--debug``, on every sub-command."""
+    p.add_argument("--quiet", action="store_true", help="no progress reports on stderr")
+    p.add_argument("--debug", action="store_true", help="print the traceback of an error")
+
+
+class StderrProgress:
+    """The command's progress printer: one line per :class:`~tetheropt.workflows.progress.Progress`
+    on stderr, IPOPT iterations at most once every ``interval_s`` seconds (and the first)."""
+
+    def __init__(self, interval_s: float = 1.0) -> None:
+        self.interval_s, self.last = interval_s, float("-inf")
+
+    def __call__(self, p) -> None:
+        if p.stage == "ipopt":
+            now = time.monotonic()
+            if p.step != 0 and now - self.last < self.interval_s:
+                return
+            self.last = now
+        print(f"  {p.message}", file=sys.stderr, flush=True)
+
+
+def progress_printer(args: argparse.Namespace) -> "StderrProgress | None":
+    """The progress callback for ``args`` (None with ``--quiet``)."""
+    return None if getattr(args, "quiet", False) else StderrProgress()
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM received: raised in the main thread so that the command stops as on Ctrl-C
+    (queued cases cancelled, workers terminated, staging folders removed), then exits 143."""
+
+
+@contextmanager
+def sigterm_raises() -> Iterator[None]:
+    """While the block runs, SIGTERM raises :class:`Terminated` in the main thread (a no-op when
+    called from another thread, where no signal handler can be set)."""
+
+    def handler(signum, frame):
+        raise Terminated(f"signal {signum}")
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+@contextmanager
+def warnings_to_stderr() -> Iterator[None]:
+    """While the block runs, warnings (a damaged case file skipped, a leftover removed, a
+    deprecated option) are printed as one ``warning: ...`` line on stderr."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        print(f"warning: {message}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        yield
+
+
+def whole_number(minimum: int):
+    """An argparse type: a whole number ``>= minimum`` (anything else is refused, exit 2)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"expected a whole number >= {minimum}, got {text!r}")
+        return value
+
+    return parse
+
+
+#: argparse types: whole numbers >= 1 (counts, sizes) and >= 0 (seeds)
+positive_int, non_negative_int = whole_number(1), whole_number(0)
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not (0 < value < float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
+    return value
 
 
 def default_scenario_text() -> str:
@@ -21,38 +134,87 @@ def default_scenario_text() -> str:
     return resources.files("tetheropt.tether").joinpath("scenarios/note.toml").read_text()
 
 
+#: command-line option -> the scenario key it overrides
+OPTION_KEYS = {
+    "capture": ("--capture", "tether.capture"),
+    "degree": ("--degree", "mesh.degree"),
+    "intervals": ("--intervals", "mesh.intervals"),
+    "scheme": ("--scheme", "mesh.scheme"),
+    "tensions": ("--tensions", "control.representation"),
+}
+
+
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
-    """The scenario file named on the command line (or the note's) with the option overrides."""
+    """The scenario file named on the command line (or the note's) with the option overrides.
+
+    An option that is given is applied, whatever its value (``--degree 0`` is an error, not
+    the default); an invalid value is reported naming the option and the scenario key."""
     sc = load_scenario(args.scenario)
-    changes = {}
-    if getattr(args, "capture", None):
-        changes["tether.capture"] = args.capture
-    if getattr(args, "nodes", None):
-        changes["mesh.degree"] = args.nodes
-    if getattr(args, "intervals", None):
-        changes["mesh.intervals"] = args.intervals
-    if getattr(args, "scheme", None):
-        changes["mesh.scheme"] = args.scheme
-    if getattr(args, "refine", False):
-        changes["mesh.refine"] = True
-    return sc.updated(changes) if changes else sc
+    if getattr(args, "nodes", None) is not None:
+        warnings.warn(
+            "--nodes is deprecated and will be removed: it sets the polynomial degree N of each interval "
+            "(an interval has N + 1 nodes); use --degree",
+            FutureWarning,  # the warning category meant for the users of an application
+            stacklevel=2,
+        )
+        if getattr(args, "degree", None) not in (None, args.nodes):
+            raise ScenarioError(f"--nodes {args.nodes} and --degree {args.degree} disagree; give --degree only")
+        args.degree = args.nodes
+    given = {attr: getattr(args, attr) for attr in OPTION_KEYS if getattr(args, attr, None) is not None}
+    try:  # together first: e.g. --controls polynomial --scheme lgl is valid only as a pair
+        return _with_refine(args, sc.updated({OPTION_KEYS[a][1]: v for a, v in given.items()}) if given else sc)
+    except ScenarioError:
+        pass
+    for attr, value in given.items():  # one at a time, to name the option that is wrong
+        option, key = OPTION_KEYS[attr]
+        try:
+            sc = sc.updated({key: value})
+        except ScenarioError as exc:
+            raise ScenarioError(f"{option} {value!r}: {exc}") from None
+    return _with_refine(args, sc)
+
+
+def _with_refine(args: argparse.Namespace, sc: Scenario) -> Scenario:
+    """``sc`` with ``mesh.refine`` set when ``--refine`` was given."""
+    return sc.updated({"mesh.refine": True}) if getattr(args, "refine", False) else sc
 
 
 def output_dir(args: argparse.Namespace, sc: Scenario, kind: str) -> Path:
     """``--out``, or ``results/<scenario name>-<kind>-<capture>``."""
-    if args.out:
+    if args.out is not None:
+        if not args.out.strip():
+            raise OutputPathError("--out: empty path")
         return Path(args.out)
     return Path("results") / f"{sc.name}-{kind}-{sc.capture}"
 
 
+def nonempty_str(text: str) -> str:
+    """argparse type: a non-empty string."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("expected a non-empty value")
+    return text
+
+
 def add_scenario_args(p: argparse.ArgumentParser, mesh: bool = True) -> None:
     """The scenario argument and the options that override its keys (``mesh``: the mesh options)."""
-    p.add_argument("scenario", nargs="?", help="scenario TOML file (default: the note's scenario)")
-    p.add_argument("--capture", help="capture mass: tip, am, or an index 1..n (overrides tether.capture)")
+    p.add_argument(
+        "scenario", nargs="?", help="scenario TOML file, or a shipped scenario name (note, note-replica, note-tip; "
+        "default: note)"
+    )
+    p.add_argument("--capture", type=nonempty_str,
+                   help="capture mass: tip, am, or an index 1..n (overrides tether.capture)")
     if mesh:
-        p.add_argument("--nodes", type=int, help="polynomial degree N per interval (overrides mesh.degree)")
-        p.add_argument("--intervals", type=int, help="number of mesh intervals (overrides mesh.intervals)")
+        p.add_argument("--degree", type=positive_int,
+                       help="polynomial degree N of each interval, 2..300 (overrides mesh.degree)")
+        p.add_argument("--nodes", type=positive_int, help="deprecated alias of --degree")
+        p.add_argument("--intervals", type=positive_int, help="number of mesh intervals (overrides mesh.intervals)")
         p.add_argument("--scheme", choices=("lgl", "lgr"), help="collocation scheme (overrides mesh.scheme)")
+        p.add_argument(
+            "--tensions",
+            choices=("constant", "linear", "polynomial"),
+            help="how the tensions are represented and commanded (overrides control.representation)",
+        )
     p.add_argument("--out", help="output folder (default: results/<name>-<command>-<capture>)")
-    p.add_argument("--force", action="store_true", help="replace an existing output folder")
+    p.add_argument("--force", action="store_true",
+                   help="replace an existing output folder, if it is a tetheropt result folder")
     p.add_argument("--no-plots", action="store_true", help="write data only, no PNG figures")

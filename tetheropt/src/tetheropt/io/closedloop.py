@@ -22,15 +22,15 @@ mixture; an existing folder is only replaced with ``force=True``.
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .results import commit_folder, jsonable, prepare_output, read_table, write_table
+from .errors import InputError
+from .outputs import RESULT_FORMAT
+from .results import jsonable, read_table, result_folder, write_table
 
 FORMAT_VERSION = 1
 RUN_KIND = "closedloop"
@@ -40,18 +40,12 @@ def save_folder(out: str | Path, kind: str, meta: dict[str, Any], tables: dict[s
                 force: bool = False) -> Path:
     """Write ``result.json`` (``meta`` with ``kind`` and the table names) and one CSV per table
     into the folder ``out``, atomically (see the module docstring)."""
-    out = prepare_output(out, force)
-    staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.staging-"))
-    try:
-        head = {"kind": kind, "format_version": FORMAT_VERSION, "tables": list(tables), **meta}
+    head = {"format": RESULT_FORMAT, "kind": kind, "format_version": FORMAT_VERSION, "tables": list(tables), **meta}
+    with result_folder(out, force) as staging:
         (staging / "result.json").write_text(json.dumps(jsonable(head), indent=2, allow_nan=False))
         for name, columns in tables.items():
             write_table(staging / f"{name}.csv", columns)
-        commit_folder(staging, out)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    return out
+    return Path(out)
 
 
 def load_folder(folder: str | Path, kind: str) -> tuple[dict[str, Any], dict[str, dict[str, np.ndarray]]]:
@@ -60,9 +54,13 @@ def load_folder(folder: str | Path, kind: str) -> tuple[dict[str, Any], dict[str
     path = folder / "result.json"
     if not path.is_file():
         raise FileNotFoundError(f"{folder} is not a {kind} folder (no result.json)")
-    meta = json.loads(path.read_text())
-    if meta.get("kind") != kind or meta.get("format_version") != FORMAT_VERSION:
-        raise ValueError(f"{path}: not a {kind} folder (kind {meta.get('kind')!r}, format_version {meta.get('format_version')!r})")
+    try:
+        meta = json.loads(path.read_text())
+    except ValueError as exc:
+        raise InputError(f"{path}: not readable as JSON ({exc})") from exc
+    if not isinstance(meta, dict) or meta.get("kind") != kind or meta.get("format_version") != FORMAT_VERSION:
+        got = meta if isinstance(meta, dict) else {}
+        raise InputError(f"{path}: not a {kind} folder (kind {got.get('kind')!r}, format_version {got.get('format_version')!r})")
     return meta, {name: read_table(folder / f"{name}.csv") for name in meta["tables"]}
 
 
@@ -103,7 +101,7 @@ def save_run(result: ClosedLoopResult, out: str | Path, force: bool = False) -> 
 def load_run(folder: str | Path) -> ClosedLoopResult:
     """Load a folder written by :func:`save_run`."""
     meta, tables = load_folder(folder, RUN_KIND)
-    for key in ("kind", "format_version", "tables"):
+    for key in ("format", "kind", "format_version", "tables", "files"):
         meta.pop(key, None)
     return ClosedLoopResult(meta, tables.get("samples", {}), tables.get("dense", {}))
 

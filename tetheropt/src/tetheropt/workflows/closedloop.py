@@ -31,7 +31,6 @@ import traceback
 from typing import Any, Optional
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..control.base import Controller, DisturbanceEstimator, PayloadFilter, make_estimate
 from ..control.config import ClosedLoopConfig, closed_loop_config, window_samples
@@ -42,6 +41,7 @@ from ..control.openloop import OpenLoop
 from ..control.plan import Plan
 from ..io.closedloop import ClosedLoopResult
 from ..io.results import RendezvousResult
+from ..ocp.integrate import IntegrationError, integrate
 from ..sim import SimulationError, TruthSimulator, TruthSystem, draw, initial_state, measure
 from ..sim.measure import hill_view
 from ..tether.metrics import proximity_metrics
@@ -88,10 +88,10 @@ def zoh_propagate(
         if b <= a:
             out[:, sel], tens[:, sel] = x[:, None], T[:, None]
             continue
-        res = solve_ivp(model.numpy_rhs(lambda t, y, a=a, Ta=T, ui=ui: tension(t, a, Ta, ui)[:, 0], q), (a, b), x,
-                        method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+        res = integrate(model.numpy_rhs(lambda t, y, a=a, Ta=T, ui=ui: tension(t, a, Ta, ui)[:, 0], q), (a, b), x,
+                        rtol=rtol, atol=atol, dense_output=True, what=f"control-model propagation of plan interval {i}")
         if not res.success or not np.all(np.isfinite(res.y)):
-            raise RuntimeError(f"control-model propagation failed in interval {i}: {res.message}")
+            raise IntegrationError(f"control-model propagation failed in interval {i}: {res.message}")
         if sel.any():
             out[:, sel] = res.sol(t_eval[sel])
             tens[:, sel] = tension(t_eval[sel], a, T, ui)
