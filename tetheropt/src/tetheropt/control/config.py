@@ -1,13 +1,13 @@
-"""The closed-loop sections of a scenario: ``[truth]``, ``[uncertainty]`` and ``[control]``.
+"""The closed-loop sections of a scenario: ``[truth]``, ``[uncertainty]`` and ``[feedback]``.
 
 A scenario file keeps these three tables as they are written (:attr:`Scenario.closed_loop`,
 checked only for being tables of values); :func:`closed_loop_config` validates them and maps
 them onto the truth simulator's :class:`~tetheropt.sim.TruthConfig` and
 :class:`~tetheropt.sim.UncertaintyConfig` and onto :class:`ControlConfig`, with every error
-naming its key (``truth.stiffness_EA_N: must be positive``, ``control.sample_interval_s: ...``).
+naming its key (``truth.stiffness_EA_N: must be positive``, ``feedback.sample_interval_s: ...``).
 The command line validates them whenever it loads a scenario.
 
-``[control]`` (every key optional; physical units in the names):
+``[feedback]`` (every key optional; physical units in the names):
 
 ==========================  ===========================================================================
 ``controller``              ``"openloop"`` (replay of the plan), ``"lqr"`` (time-varying LQR around the
@@ -71,7 +71,7 @@ WHOLE = 1e-9
 
 @dataclass(frozen=True)
 class ControlConfig:
-    """The ``[control]`` section (see the module docstring for every key)."""
+    """The ``[feedback]`` section (see the module docstring for every key)."""
 
     controller: str = "mpc"
     sample_interval_s: float = 10.0
@@ -99,7 +99,7 @@ class ControlConfig:
     montecarlo_runs: int = 100
 
     def __post_init__(self) -> None:
-        key = "control.{}".format
+        key = "feedback.{}".format
         choice(key("controller"), self.controller, CONTROLLERS)
         for name in ("sample_interval_s", "lqr_position_m", "lqr_chain_m", "lqr_tension_N", "mpc_tol"):
             v = number(key(name), getattr(self, name))
@@ -112,7 +112,7 @@ class ControlConfig:
             object.__setattr__(self, name, v)
         ratio = self.plan_interval / self.sample_interval_s
         require(ratio >= 1 - WHOLE and abs(ratio - round(ratio)) <= WHOLE * ratio, key("plan_interval_s"),
-                f"must be a whole multiple of control.sample_interval_s ({self.sample_interval_s} s), got {self.plan_interval_s} s")
+                f"must be a whole multiple of feedback.sample_interval_s ({self.sample_interval_s} s), got {self.plan_interval_s} s")
         for name, low in (("plan_substeps", 1), ("outputs_per_sample", 1), ("mpc_fine_samples", 1),
                           ("mpc_substeps", 1), ("mpc_max_iter", 1), ("montecarlo_runs", 1)):
             v = integer(key(name), getattr(self, name))
@@ -123,8 +123,8 @@ class ControlConfig:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "ControlConfig":
-        """From the TOML table ``[control]``; unknown keys name ``control.<key>``."""
-        return from_section(cls, data, "control")
+        """From the TOML table ``[feedback]``; unknown keys name ``feedback.<key>``."""
+        return from_section(cls, data, "feedback")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -157,7 +157,7 @@ class ClosedLoopConfig:
         scenario stores it)."""
         truth = self.truth.to_dict()
         truth["mother_mass_kg"] = "inf" if math.isinf(truth["mother_mass_kg"]) else truth["mother_mass_kg"]
-        return {"truth": truth, "uncertainty": self.uncertainty.to_dict(), "control": self.control.to_dict()}
+        return {"truth": truth, "uncertainty": self.uncertainty.to_dict(), "feedback": self.control.to_dict()}
 
 
 def window_samples(sc: Scenario, control: ControlConfig) -> int:
@@ -177,19 +177,19 @@ def truth_table(data: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def closed_loop_config(sc: Scenario, **control_changes: Any) -> ClosedLoopConfig:
-    """Validate the scenario's ``[truth]``, ``[uncertainty]`` and ``[control]`` tables (absent =
-    defaults), with ``control_changes`` applied to ``[control]`` (e.g. ``controller="lqr"``);
+    """Validate the scenario's ``[truth]``, ``[uncertainty]`` and ``[feedback]`` tables (absent =
+    defaults), with ``control_changes`` applied to ``[feedback]`` (e.g. ``controller="lqr"``);
     raises :class:`~tetheropt.sim.ConfigError` naming the key."""
     tables = sc.closed_loop_tables()
     truth = TruthConfig.from_dict(truth_table(tables.get("truth", {})))
     uncertainty = UncertaintyConfig.from_dict(tables.get("uncertainty", {}))
-    control = ControlConfig.from_dict({**tables.get("control", {}), **control_changes})
+    control = ControlConfig.from_dict({**tables.get("feedback", {}), **control_changes})
     window_s = (sc.nu_end_rad - sc.nu_start_rad) * sc.time_unit_s
-    require(control.sample_interval_s <= window_s, "control.sample_interval_s",
+    require(control.sample_interval_s <= window_s, "feedback.sample_interval_s",
             f"{control.sample_interval_s} s is longer than the window ({window_s:.1f} s)")
-    require(control.plan_interval <= window_s, "control.plan_interval_s",
+    require(control.plan_interval <= window_s, "feedback.plan_interval_s",
             f"{control.plan_interval} s is longer than the window ({window_s:.1f} s)")
-    require(control.mpc_horizon_s == 0 or control.mpc_horizon_s >= control.sample_interval_s, "control.mpc_horizon_s",
+    require(control.mpc_horizon_s == 0 or control.mpc_horizon_s >= control.sample_interval_s, "feedback.mpc_horizon_s",
             f"a horizon of {control.mpc_horizon_s} s is shorter than one sample ({control.sample_interval_s} s); 0 = to the window's end")
     return ClosedLoopConfig(truth, uncertainty, control)
 

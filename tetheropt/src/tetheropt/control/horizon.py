@@ -30,7 +30,7 @@ parameter; ``w_0 = 0`` for the plan).
 
 **Derivatives: compiled interval functions.** Per interval, SX functions return ``E``, ``R``
 and their Jacobians with respect to ``(y_i, u_i)`` (forward mode) and the interval's block of
-the Hessian of the Lagrangian; they are compiled to C (CasADi's ``jit``, gcc) and mapped over
+the Hessian of the Lagrangian; they are compiled to C once per structure and cached on disk (:mod:`tetheropt.ocp.compiled`) and mapped over
 the intervals, and the NLP's gradient, constraint Jacobian and Hessian are assembled from
 them (custom ``grad_f`` / ``jac_g`` / ``hess_lag`` of :func:`casadi.nlpsol`). Measured on the
 note's AM plan (90 intervals of 10 s, 4 substeps): the exact Hessian of the expanded NLP in
@@ -56,15 +56,14 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
 import time
-import warnings
 from dataclasses import dataclass, field
 from typing import Optional
 
 import casadi as ca
 import numpy as np
 
+from ..ocp.compiled import compile_function
 from ..tether.geometry import node_hill_expr, payload_hill_expr
 from ..tether.rendezvous import COST_SCALE, U_SCALE, RendezvousProblem
 
@@ -100,9 +99,6 @@ ACCEPTED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 #: Hessian choices of :class:`HorizonNLP`
 HESSIANS = ("exact", "gauss-newton")
-
-#: C compiler flags of the interval functions
-JIT_FLAGS = ("-O2",)
 
 
 #: lag (nondimensional) below which the tensions follow their commands at once
@@ -140,7 +136,9 @@ def rk4_rendezvous_interval(problem: RendezvousProblem, substeps: int) -> ca.Fun
     q_ratio = ca.DM(problem.q)
 
     def tension(s: ca.SX) -> ca.SX:
-        return u + (T0 - u) * ca.exp(-s / tau)
+        # without a lag the tensions are the commands from the interval's first instant (the
+        # exponential would hand the first RK4 stage the previous command)
+        return ca.if_else(e[-1] > NO_LAG, u + (T0 - u) * ca.exp(-s / tau), u)
 
     def stage(xi: ca.SX, si: ca.SX) -> tuple[ca.SX, ca.SX]:
         c, _ = node_hill_expr(xi, n, sc.capture_node)
@@ -216,22 +214,16 @@ def interval_hessian(F: ca.Function) -> ca.Function:
 
 
 def compiled(fn: ca.Function, enabled: bool = True) -> tuple[ca.Function, str]:
-    """``fn`` compiled to C by CasADi's ``jit`` with gcc (:data:`JIT_FLAGS`), and what happened;
-    ``fn`` itself (CasADi's virtual machine, with a warning) when no compiler works."""
+    """``fn`` evaluated from compiled C, generated once per structure and cached on disk
+    (:func:`tetheropt.ocp.compiled.compile_function`), and what happened; ``fn`` itself
+    (CasADi's virtual machine, with a warning) when compilation is disabled or no compiler works."""
     if not enabled:
         return fn, "virtual machine (compilation disabled)"
-    if shutil.which("gcc") is None:
-        warnings.warn(f"{fn.name()}: gcc not found, evaluating in CasADi's virtual machine", stacklevel=2)
-        return fn, "virtual machine (gcc not found)"
-    opts = {"jit": True, "compiler": "shell", "jit_cleanup": True,
-            "jit_options": {"flags": list(JIT_FLAGS), "verbose": False, "compiler": "gcc"}}
-    try:
-        args = fn.sx_in()
-        out = ca.Function(fn.name(), args, fn.call(args), fn.name_in(), fn.name_out(), opts)
-        return out, f"compiled (gcc {' '.join(JIT_FLAGS)})"
-    except RuntimeError as exc:  # pragma: no cover - depends on the installation
-        warnings.warn(f"{fn.name()}: compilation failed ({exc}); evaluating in CasADi's virtual machine", stacklevel=2)
-        return fn, "virtual machine (compilation failed)"
+    out, info = compile_function(fn)
+    if not info.compiled:
+        return fn, f"virtual machine ({info.reason})"
+    how = "loaded from the cache" if info.cached else f"compiled in {info.compile_s:.1f} s"
+    return out, f"compiled C ({' '.join(info.flags)}, {how})"
 
 
 #: compiled interval functions of this process, by problem, substeps, Hessian and compile flag
@@ -239,12 +231,15 @@ _FUNCTIONS: dict[str, tuple] = {}
 
 
 def interval_functions(problem: RendezvousProblem, substeps: int, hessian: str, compile: bool) -> tuple:
-    """``(interval map, sensitivities, Hessian block or None, how they are evaluated)``,
-    built and compiled once per process for each problem and discretisation."""
+    """``(interval map (SX), sensitivities, Hessian block or None, how they are evaluated)``,
+    built and compiled once per process for each problem and discretisation. The interval map
+    stays symbolic: the NLP's value expressions are built on it (CasADi differentiates them when
+    it creates the solver, which a compiled library cannot do); every derivative the solver
+    evaluates comes from the compiled sensitivities and Hessian blocks."""
     key = json.dumps([problem.scenario.to_dict(), substeps, hessian, compile], sort_keys=True, default=str)
     if key not in _FUNCTIONS:
         F = rk4_rendezvous_interval(problem, substeps)
-        interval, _ = compiled(F, compile)
+        interval = F
         sens, how = compiled(interval_sensitivities(F), compile)
         block = compiled(interval_hessian(F), compile)[0] if hessian == "exact" else None
         _FUNCTIONS[key] = (interval, sens, block, how)

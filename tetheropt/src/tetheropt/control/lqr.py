@@ -1,7 +1,7 @@
 """Time-varying LQR around the plan, discrete-time at the control sample interval.
 
 Deviation model: ``dy_{k+1} = A_k dy_k + B_k du_k`` with ``y = [x; T]`` (chain state and
-segment tensions, which follow the commands through the winch lag ``control.tension_lag_s``)
+segment tensions, which follow the commands through the winch lag ``feedback.tension_lag_s``)
 and ``A_k``, ``B_k`` the Jacobians of the control model's sample map (RK4 of
 :class:`tetheropt.tether.model.ChainModel`, the one CasADi source of the dynamics, over one
 sample under held commands) along the plan's sampled states and tensions. Cost, summed over the samples to the window's end (Bryson scaling in physical

@@ -11,9 +11,9 @@ principle, checked in the tests). The NLP is built once; every re-solve is warm-
 and dual, from the previous solution resampled onto the new grid (the plan's solution for the
 first one).
 
-**Failures and overruns.** IPOPT stops at the re-solve budget (``control.mpc_budget_s``, default
+**Failures and overruns.** IPOPT stops at the re-solve budget (``feedback.mpc_budget_s``, default
 the sample interval; ``max_wall_time``). A re-solve that ends without an accepted status, or
-after the budget, is not applied: the controller applies ``control.mpc_fallback`` instead --
+after the budget, is not applied: the controller applies ``feedback.mpc_fallback`` instead --
 ``"previous"``, the last accepted solution's tension at ``t_k`` (the plan's before any), or
 ``"lqr"``, the time-varying LQR command around the plan -- and says so in its diagnostics and
 in the run's events. A late but accepted solution still warm-starts the next re-solve. No
@@ -71,7 +71,7 @@ class RecedingHorizon(Controller):
     """The receding-horizon controller (see the module docstring).
 
     ``nlp``: an existing :class:`HorizonNLP` of the right size to use (e.g. the plan's);
-    default: built here with ``control.mpc_substeps``."""
+    default: built here with ``feedback.mpc_substeps``."""
 
     name = "mpc"
     DIAGNOSTICS = ("saturated", "solve_s", "iterations", "success", "fallback", "overrun", "predicted_cost_km2_rad")

@@ -1,6 +1,6 @@
 """Monte-Carlo robustness of the closed loop: many uncertainty draws per controller.
 
-One study = one scenario (with its ``[truth]``, ``[uncertainty]``, ``[control]`` tables), one
+One study = one scenario (with its ``[truth]``, ``[uncertainty]``, ``[feedback]`` tables), one
 flyable plan (made once, saved in the study folder, shared by every run) and ``runs`` draws
 of the uncertainty for each controller. Run ``r`` of every controller sees the same errors
 (:func:`tetheropt.sim.draw` of ``(uncertainty.seed, r)``), so the controllers are compared on

@@ -74,7 +74,7 @@ scenario). Keys are addressed as ``section.key`` in error messages and in sweeps
 ``verify.rtol`` / ``verify.atol``  DOP853 tolerances of the independent propagation
 ``verify.tolerance_m``             largest allowed |propagated - collocated| distance (m)
 ``[truth]``, ``[uncertainty]``,    the closed loop's truth model, uncertainty and controllers: kept as
-``[control]``                      written (:attr:`Scenario.closed_loop`, tables of values) and validated
+``[feedback]``                     written (:attr:`Scenario.closed_loop`, tables of values) and validated
                                    by :func:`tetheropt.control.config.closed_loop_config`, which maps them
                                    onto the truth simulator's configuration (every error names its key)
 =================================  ====================================================================
@@ -197,7 +197,7 @@ SECTIONS: dict[str, tuple[str, ...]] = {
 
 #: sections of the closed loop, kept as tables and validated by :mod:`tetheropt.control.config`
 #: (the physics layer does not know the truth model's or the controllers' options)
-CLOSED_LOOP_SECTIONS = ("truth", "uncertainty", "control")
+CLOSED_LOOP_SECTIONS = ("truth", "uncertainty", "feedback")
 
 
 @dataclass(frozen=True)
@@ -401,7 +401,7 @@ class Scenario:
         return tuple(gap / c if j < c else 1.0 for j in range(self.n))
 
     def closed_loop_tables(self) -> dict[str, dict[str, Any]]:
-        """The ``[truth]`` / ``[uncertainty]`` / ``[control]`` tables as given (only those present)."""
+        """The ``[truth]`` / ``[uncertainty]`` / ``[feedback]`` tables as given (only those present)."""
         return {section: dict(items) for section, items in self.closed_loop}
 
     # ---------------------------------------------------------------- I/O

@@ -2,8 +2,8 @@
 
 **The plan** (:func:`make_plan`). The rendezvous OCP is solved by the collocation pipeline
 (:func:`tetheropt.workflows.solve.solve_scenario`, the scenario's mesh) and re-solved with
-tensions held constant over a grid of ``control.plan_interval_s`` intervals
-(:class:`tetheropt.control.horizon.HorizonNLP`, ``control.plan_substeps`` RK4 steps per
+tensions held constant over a grid of ``feedback.plan_interval_s`` intervals
+(:class:`tetheropt.control.horizon.HorizonNLP`, ``feedback.plan_substeps`` RK4 steps per
 interval, warm-started from the collocation optimum), so that the plan's tensions lie inside
 their bounds at every instant and a sampled winch applies exactly what was optimised. The held
 tensions are then propagated through the control model with DOP853 (``verify.rtol`` /
@@ -15,10 +15,10 @@ closed-loop runs are compared with.
 **A run** (:func:`run_closed_loop`). Run ``r``'s errors are drawn from ``[uncertainty]``
 (:func:`tetheropt.sim.draw`): the truth starts at the plan's initial state plus the initial
 errors, with the true masses, and its actuators carry bias, per-sample noise and lag; the
-controller keeps the nominal model. Every sample (``control.sample_interval_s``): measure
+controller keeps the nominal model. Every sample (``feedback.sample_interval_s``): measure
 (exact tether masses, payload with navigation noise), estimate, command, and hold the command
 for the sample in the truth (:class:`tetheropt.sim.TruthSimulator`). The truth's states are
-recorded ``control.outputs_per_sample`` times per sample. A controller that raises or a truth
+recorded ``feedback.outputs_per_sample`` times per sample. A controller that raises or a truth
 integration that fails ends the run early with its status and message (no exception escapes);
 the metrics then cover the simulated part.
 """
