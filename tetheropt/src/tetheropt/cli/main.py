@@ -17,6 +17,7 @@ from ..io.errors import InputError
 from ..io.outputs import OutputExistsError, check_output_file, check_output_path, claim_result_folder
 from ..io.results import RendezvousResult, load_result
 from ..ocp.integrate import DEFAULT_BUDGET, IntegrationError
+from ..sim.config import ConfigError
 from ..tether.scenario import Scenario, load_scenario
 from .common import (
     EXIT_CODES,
@@ -210,11 +211,13 @@ def build_parser() -> argparse.ArgumentParser:
                    "<summary folder>/figures)")
     p.add_argument("--force", action="store_true", help="replace existing figures")
     p.set_defaults(func=cmd_plot)
+    from .closedloop import add_parsers as add_closedloop_parsers
     from .studies import add_parsers as add_reproduce_parsers
     from .sweep import add_sweep_parser
 
     add_sweep_parser(sub, cmd_sweep)
     add_reproduce_parsers(sub)
+    add_closedloop_parsers(sub)
     p = sub.add_parser("scenario", help="print, write or check a scenario file")
     p.add_argument("--write", help="write the default (note) scenario to this file")
     p.add_argument("--check", help="validate this scenario file")
@@ -250,7 +253,7 @@ def _classify(exc: BaseException) -> tuple[int, str]:
         return EXIT_TERMINATED, "stopped by SIGTERM"
     if isinstance(exc, KeyboardInterrupt):
         return EXIT_INTERRUPTED, "interrupted"
-    if isinstance(exc, InputError):
+    if isinstance(exc, (InputError, ConfigError)):  # ConfigError: a closed-loop key (sim stays free of io)
         return EXIT_INPUT, f"error: {exc}"
     if isinstance(exc, OSError):  # the file system said no: the message names the file
         return EXIT_INPUT, f"error: {exc}"

@@ -15,6 +15,7 @@ file and returns its path.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Mapping, Optional, Sequence
 
@@ -217,4 +218,37 @@ def animate_run(result: ClosedLoopResult, path: str | Path, frames: int = 90, fp
     return path
 
 
-__all__ = ["animate_run", "plot_fan", "plot_histograms", "plot_resolve_times", "plot_run"]
+def study_figures(out: str | Path, gif: bool = True) -> list[Path]:
+    """The figures of a Monte-Carlo study folder, drawn from its saved runs and summary
+    (:func:`tetheropt.studies.montecarlo.run_montecarlo`) into ``out/figures``: the fan chart
+    (``fan.png``), histograms of the time below 10 m (``below_10m.png``), the re-solve times of
+    the receding-horizon runs (``resolve_times.png``) and one animation (``animation.gif``: the
+    receding-horizon run closest to its controller's median time below 10 m)."""
+    from ..control.plan import load_plan
+    from ..io.closedloop import load_run
+
+    out = Path(out)
+    head = json.loads((out / "study.json").read_text())
+    plan = load_plan(out / "plan")
+    runs: dict[str, list[ClosedLoopResult]] = {}
+    for name in head["controllers"]:
+        folders = sorted((out / "runs" / name).glob("[0-9]*")) if (out / "runs" / name).is_dir() else []
+        runs[name] = [r for r in (load_run(f) for f in folders if (f / "result.json").is_file()) if r.ok]
+    rows = [{"controller": r.controller, "status": r.meta["status"], **r.metrics} for rs in runs.values() for r in rs]
+    figs = out / "figures"
+    figs.mkdir(exist_ok=True)
+    total = sum(len(v) for v in runs.values())
+    paths = [plot_fan(runs, figs / "fan.png", plan, title=f"{head['scenario'].get('name', '')}: {total} closed-loop runs in the truth simulator"),
+             plot_histograms(rows, figs / "below_10m.png", plan.info["metrics"]["minutes_below_10m"])]
+    if runs.get("mpc"):
+        paths.append(plot_resolve_times(runs["mpc"], figs / "resolve_times.png"))
+    if gif:
+        name = "mpc" if runs.get("mpc") else next((k for k, v in runs.items() if v), None)
+        if name is not None:
+            vals = np.array([r.metrics.get("minutes_below_10m", 0.0) for r in runs[name]])
+            pick = runs[name][int(np.argmin(np.abs(vals - np.median(vals))))]
+            paths.append(animate_run(pick, figs / "animation.gif"))
+    return paths
+
+
+__all__ = ["animate_run", "plot_fan", "plot_histograms", "plot_resolve_times", "plot_run", "study_figures"]

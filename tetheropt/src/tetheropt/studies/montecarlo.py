@@ -34,7 +34,8 @@ from typing import Any, Optional, Sequence
 from ..control.config import CONTROLLERS, closed_loop_config
 from ..control.plan import Plan, load_plan, save_plan
 from ..io.closedloop import load_run, save_run
-from ..io.results import write_atomic_text
+from ..io.errors import InputError
+from ..io.outputs import write_atomic_text
 from ..tether.metrics import THRESHOLDS_M
 from ..tether.scenario import Scenario
 from ..workflows.closedloop import build_controller, make_plan, plan_id, run_closed_loop
@@ -52,7 +53,7 @@ METRIC_COLUMNS = (
 ROW_COLUMNS = ["run_id", "controller", "run", "seed", "status", "error", "plan_id", "wall_s", "truth_wall_s"] + METRIC_COLUMNS
 
 
-class MonteCarloError(ValueError):
+class MonteCarloError(InputError):
     """Bad study input (names the option or key) or a folder holding another study."""
 
 
