@@ -92,13 +92,13 @@ class RendezvousResult:
         }
 
 
-def _jsonable(obj: Any) -> Any:
+def jsonable(obj: Any) -> Any:
     if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
+        return jsonable(obj.tolist())
     if isinstance(obj, (np.integer,)):
         return int(obj)
     if isinstance(obj, (np.floating, float)):
@@ -114,7 +114,7 @@ def named_columns(names: list[str], values: np.ndarray) -> dict[str, np.ndarray]
     return {name: values[i] for i, name in enumerate(names)}
 
 
-def _write_table(path: Path, columns: dict[str, np.ndarray]) -> None:
+def write_table(path: Path, columns: dict[str, np.ndarray]) -> None:
     names = list(columns)
     data = np.column_stack([np.asarray(columns[k], dtype=float) for k in names]) if names else np.empty((0, 0))
     with path.open("w", newline="") as fh:
@@ -145,9 +145,9 @@ def write_result(result: RendezvousResult, folder: str | Path) -> None:
     """Write ``result`` (``result.json`` and the CSV tables) into the existing folder ``folder``
     (a staging folder of :func:`result_folder`)."""
     folder = Path(folder)
-    (folder / "result.json").write_text(json.dumps(_jsonable(result.meta()), indent=2, allow_nan=False))
+    (folder / "result.json").write_text(json.dumps(jsonable(result.meta()), indent=2, allow_nan=False))
     for name in TABLES:
-        _write_table(folder / f"{name}.csv", result.table(name))
+        write_table(folder / f"{name}.csv", result.table(name))
 
 
 def seal_result_folder(folder: str | Path) -> None:
