@@ -6,7 +6,10 @@ Sub-packages by role; imports point one way, from the top of this list to the bo
 - :mod:`tetheropt.cli`        the ``tetheropt`` command (presentation)
 - :mod:`tetheropt.report`     figures, summary tables and reports drawn from saved results (presentation)
 - :mod:`tetheropt.studies`    multi-start, design-study sweeps, their executors, the reproduction runs
-- :mod:`tetheropt.workflows`  solve -> verify by independent propagation -> result; open-loop simulation
+- :mod:`tetheropt.workflows`  solve -> verify by independent propagation -> result; open-loop simulation;
+  closed-loop runs (plan, controller, truth)
+- :mod:`tetheropt.control`    the controllers (open loop, TV-LQR, receding horizon), the flyable plan,
+  estimation; on the control model
 - :mod:`tetheropt.sim`        the closed-loop truth simulator (Cartesian, inertial, elastic lines) and
   the uncertainty model; independent of the control model (imports nothing else of tetheropt)
 - :mod:`tetheropt.tether`     the physics: chain model (the one CasADi source of the dynamics), geometry,
@@ -55,6 +58,16 @@ _API = {
     "OptimalControlProblem": ("tetheropt.ocp.problem", "OptimalControlProblem"),
     "Mesh": ("tetheropt.ocp.mesh", "Mesh"),
     "Transcription": ("tetheropt.ocp.transcription", "Transcription"),
+    "closed_loop_config": ("tetheropt.control.config", "closed_loop_config"),
+    "make_plan": ("tetheropt.workflows.closedloop", "make_plan"),
+    "build_controller": ("tetheropt.workflows.closedloop", "build_controller"),
+    "run_closed_loop": ("tetheropt.workflows.closedloop", "run_closed_loop"),
+    "track": ("tetheropt.workflows.closedloop", "track"),
+    "run_montecarlo": ("tetheropt.studies.montecarlo", "run_montecarlo"),
+    "save_plan": ("tetheropt.control.plan", "save_plan"),
+    "load_plan": ("tetheropt.control.plan", "load_plan"),
+    "save_run": ("tetheropt.io.closedloop", "save_run"),
+    "load_run": ("tetheropt.io.closedloop", "load_run"),
 }
 
 __all__ = sorted(_API) + ["__version__"]
