@@ -1,33 +1,43 @@
 """The note's tether rendezvous (and the brachistochrone) written in Dymos, for a side-by-side run.
 
-Needs the optional ``bench`` extra (``pip install -e './tetheropt[bench]'``: dymos + openmdao).
-The model is the same problem tetheropt solves, as faithfully as Dymos allows:
+Needs the optional ``bench`` extra (``pip install -e './tetheropt[bench]'``: dymos, openmdao and
+cyipopt-wheels). The model is the same problem tetheropt solves, as faithfully as Dymos allows:
 
 * **Dynamics**: the 2-segment chain, seed Eqs. 7-10, as an OpenMDAO ``ExplicitComponent``
   (:class:`TetherODE`). Its values and its exact (analytic) partials come from the *same*
   CasADi functions the tetheropt transcription uses (``ocp.functions["f"]`` and ``["L"]``),
   evaluated vectorised over the nodes, so both tools integrate one model.
 * **Cost**: Eq. 17 as an integrated state ``J`` (``J' = |capture - payload|^2``), minimised at
-  the final time with ``ref = 1 / COST_SCALE`` (the scaling tetheropt applies).
+  the final time with ``ref = 1 / COST_SCALE`` (the scaling tetheropt applies); the state and
+  its defects are scaled by the same ``ref``, and its guess is the guess's running integral.
 * **Bounds**: angle, length and tension bounds of the scenario; ``u`` scaled by ``U_SCALE``.
 * **Initial conditions (Eq. 19)**: ``Lambda_j'(nu_0) = 0`` fixed, straight chain
   ``theta_2 - theta_1 = 0`` and ``theta_2' - theta_1' = 0`` as initial boundary constraints.
-* **Transcription**: Dymos' Gauss-Lobatto with ``num_segments`` segments of ``order`` 3 (so
-  ``2 num_segments + 1`` nodes); controls may jump between segments, as in tetheropt.
+* **Transcription** (:func:`transcription`): ``"radau"``, Dymos' Radau pseudospectral method
+  with ``num_segments`` segments of ``order`` LGR points (the scheme of tetheropt's LGR mesh
+  ``K x N`` with ``K = num_segments``, ``N = order``: same nodes, ``K N + 1`` states points);
+  or ``"gauss-lobatto"``, Dymos' Gauss-Lobatto method with segments of ``order`` (odd) LGL
+  nodes, states at every other node and collocation between them (the *nodes* of tetheropt's
+  LGL mesh ``K x N`` for ``order = N + 1``, ``N`` even; a different scheme). Controls may jump
+  between segments, as in tetheropt.
 * **Guess**: tetheropt's fixed-length guess, interpolated onto Dymos' nodes.
-* **Optimizer**: IPOPT needs pyoptsparse (not on PyPI) or cyipopt (needs a system IPOPT >= 3.13;
-  it did not build here), so the driver is OpenMDAO's ``ScipyOptimizeDriver`` with SLSQP, with
-  total-derivative coloring.
+* **Optimizer**: IPOPT 3.14 with MUMPS through ``cyipopt`` (:mod:`openmdao_ipopt`; pyoptsparse
+  is not on PyPI), limited-memory Hessian (OpenMDAO has no second derivatives; this is what
+  Dymos + pyoptsparse + IPOPT does), sparse total Jacobian from OpenMDAO's total coloring,
+  and tetheropt's IPOPT options where they apply (``tol``, ``acceptable_tol``, ``max_iter``,
+  ``linear_solver = mumps``).
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import tempfile
 import time
 
 import casadi as ca
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
 # OpenMDAO writes a "<problem>_out" folder (coloring files, the Dymos recorder) per problem into
 # its work directory: keep them out of the checkout unless the caller chose a place
@@ -35,9 +45,22 @@ os.environ.setdefault("OPENMDAO_WORKDIR", tempfile.mkdtemp(prefix="tetheropt-dym
 
 import dymos as dm  # noqa: E402
 import openmdao.api as om  # noqa: E402
+from openmdao_ipopt import IpoptDriver  # noqa: E402
 
 from tetheropt.guess import fixed_length_guess  # noqa: E402
-from tetheropt.rendezvous import COST_SCALE, U_SCALE, RendezvousProblem  # noqa: E402
+from tetheropt.rendezvous import COST_SCALE, U_SCALE, RendezvousProblem, build_problem  # noqa: E402
+from tetheropt.scenario import load_scenario  # noqa: E402
+from tetheropt.transcription import DEFAULT_IPOPT  # noqa: E402
+
+#: ``add_state`` keywords of the cost state. Scaled as the objective (``ref``, ``defect_ref``)
+#: and bounded below by 0 (it integrates a square from 0, so the bound holds at every feasible
+#: point and leaves the optimum alone). Measured on Radau 5 x 10 from the guess: without the
+#: bound, the L-BFGS model sees only the linear objective J(tf) and IPOPT steps to J(tf) < 0
+#: (||d|| ~ 1e5, 3000 iterations, J(tf) = -0.45), whatever the scaling.
+J_STATE_OPTIONS = {"lower": 0.0, "ref": 1.0 / COST_SCALE, "defect_ref": 1.0 / COST_SCALE}
+
+#: Dymos' transcriptions offered here (see :func:`transcription`)
+TRANSCRIPTIONS = ("radau", "gauss-lobatto")
 
 STATE_NAMES = ["th1", "th2", "lam1", "lam2", "dth1", "dth2", "dlam1", "dlam2"]
 CONTROL_NAMES = ["u1", "u2"]
@@ -102,18 +125,64 @@ class TetherODE(om.ExplicitComponent):
             partials[out, inp] = jac[i, :, j]
 
 
+def ipopt_driver(tol: float | None = None, max_iter: int | None = None, **ipopt) -> IpoptDriver:
+    """IPOPT (limited-memory Hessian, sparse coloured Jacobian) with tetheropt's options.
+
+    ``tol``, ``acceptable_tol``, ``max_iter`` and ``linear_solver`` default to tetheropt's
+    :data:`DEFAULT_IPOPT`; ``ipopt`` adds or overrides any IPOPT option.
+    """
+    d = IpoptDriver()
+    d.options["tol"] = DEFAULT_IPOPT["tol"] if tol is None else tol
+    d.options["acceptable_tol"] = DEFAULT_IPOPT["acceptable_tol"]
+    d.options["max_iter"] = DEFAULT_IPOPT["max_iter"] if max_iter is None else max_iter
+    d.options["linear_solver"] = DEFAULT_IPOPT["linear_solver"]
+    d.opt_settings.update(ipopt)
+    return d
+
+
+def transcription(kind: str, num_segments: int, order: int):
+    """Dymos' ``"radau"`` (``order`` LGR points per segment) or ``"gauss-lobatto"`` (``order``
+    LGL nodes per segment, odd) transcription; both have ``num_segments (order_nodes - 1) + 1``
+    distinct nodes (Radau: ``num_segments order + 1``)."""
+    if kind == "radau":
+        return dm.Radau(num_segments=num_segments, order=order, compressed=True)
+    if kind == "gauss-lobatto":
+        if order < 3 or order % 2 == 0:
+            raise ValueError(f"Gauss-Lobatto order must be odd and >= 3, got {order}")
+        return dm.GaussLobatto(num_segments=num_segments, order=order, compressed=True)
+    raise ValueError(f"transcription must be one of {TRANSCRIPTIONS}, got {kind!r}")
+
+
+def node_count(kind: str, num_segments: int, order: int) -> int:
+    """Distinct state nodes of :func:`transcription` (segment ends shared)."""
+    return num_segments * (order if kind == "radau" else order - 1) + 1
+
+
 def build_tether(
-    problem: RendezvousProblem, num_segments: int = 25, order: int = 3, maxiter: int = 500, tol: float = 1e-9
+    problem: RendezvousProblem,
+    num_segments: int = 5,
+    order: int = 10,
+    kind: str = "radau",
+    max_iter: int | None = None,
+    tol: float | None = None,
+    ipopt: dict | None = None,
+    state_options: dict | None = None,
+    cost_ref: float = 1.0 / COST_SCALE,
 ) -> om.Problem:
-    """The Dymos problem of ``problem`` (a 2-segment :class:`RendezvousProblem`), set up and guessed."""
+    """The Dymos problem of ``problem`` (a 2-segment :class:`RendezvousProblem`), set up and guessed.
+
+    ``state_options`` overrides ``phase.add_state`` keywords per state name (e.g. ``{"J":
+    {"defect_ref": 1.0}}``), for scaling experiments; the defaults are described in the module
+    docstring. ``cost_ref`` is the objective's ``ref`` (default: tetheropt's scaling).
+    """
+    extra = state_options or {}
     sc = problem.scenario
     if sc.n != 2:
         raise ValueError("the Dymos model is written for the note's two segments")
     p = om.Problem(reports=False)
-    p.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", maxiter=maxiter, tol=tol, disp=False)
-    p.driver.declare_coloring()
+    p.driver = ipopt_driver(tol, max_iter, **(ipopt or {}))
     traj = p.model.add_subsystem("traj", dm.Trajectory())
-    tx = dm.GaussLobatto(num_segments=num_segments, order=order)
+    tx = transcription(kind, num_segments, order)
     phase = traj.add_phase(
         "phase0", dm.Phase(ode_class=TetherODE, ode_init_kwargs={"problem": problem}, transcription=tx)
     )
@@ -130,8 +199,10 @@ def build_tether(
             fix_initial=fixed,
             lower=None if not np.isfinite(lo[k]) else float(lo[k]),
             upper=None if not np.isfinite(hi[k]) else float(hi[k]),
+            **extra.get(name, {}),
         )
-    phase.add_state("J", rate_source="J_dot", units=None, fix_initial=True)
+    phase.add_state("J", rate_source="J_dot", units=None, fix_initial=True,
+                    **{**J_STATE_OPTIONS, **extra.get("J", {})})
     ulo, uhi = problem.ocp.bounds["u"]
     for k, name in enumerate(CONTROL_NAMES):
         phase.add_control(
@@ -140,7 +211,7 @@ def build_tether(
         )
     phase.add_boundary_constraint("th_diff", loc="initial", equals=0.0)
     phase.add_boundary_constraint("dth_diff", loc="initial", equals=0.0)
-    phase.add_objective("J", loc="final", ref=1.0 / COST_SCALE)
+    phase.add_objective("J", loc="final", ref=cost_ref)
     p.setup(check=False)
     _set_guess(p, phase, problem)
     return p
@@ -154,7 +225,8 @@ def _set_guess(p: om.Problem, phase, problem: RendezvousProblem) -> None:
     phase.set_time_val(initial=sc.nu_start_rad, duration=sc.nu_end_rad - sc.nu_start_rad)
     for k, name in enumerate(STATE_NAMES):
         phase.set_state_val(name, x[k], time_vals=t)
-    phase.set_state_val("J", [0.0, 0.0])
+    lag = problem.ocp.functions["L"].map(t.size)(x, u, np.tile(problem.q[:, None], (1, t.size)), t[None, :])
+    phase.set_state_val("J", cumulative_trapezoid(np.asarray(lag).ravel(), t, initial=0.0), time_vals=t)
     for k, name in enumerate(CONTROL_NAMES):
         phase.set_control_val(name, u[k], time_vals=t)
 
@@ -164,16 +236,27 @@ def tether_cost(p: om.Problem) -> float:
 
 
 def run(p: om.Problem, value=tether_cost) -> dict:
-    """Run the driver once; wall time of the optimisation only (set-up is timed by the caller)."""
+    """Run the driver once (``dm.run_problem``, no simulation).
+
+    ``solve_s`` is the wall time of the whole run (coloring, IPOPT, final evaluation; set-up is
+    timed by the caller), ``ipopt_s`` the time inside IPOPT (its own work plus the model and
+    total-derivative evaluations it asks for: the counterpart of tetheropt's solve time),
+    ``coloring_s`` the total-coloring computation that precedes it.
+    """
     start = time.perf_counter()
-    result = dm.run_problem(p, run_driver=True, simulate=False)
+    dm.run_problem(p, run_driver=True, simulate=False)
     wall = time.perf_counter() - start
-    cost = value(p)
+    st = p.driver.stats
     return {
         "solve_s": wall,
-        "cost": cost,
-        "success": bool(result.success),
-        "iterations": int(getattr(p.driver, "iter_count", -1)),
+        "ipopt_s": st["ipopt_s"],
+        "coloring_s": st["coloring_s"],
+        "cost": value(p),
+        "success": st["success"],
+        "status": st["status"],
+        "iterations": st["iterations"],
+        "n_variables": st["n_variables"],
+        "constraint_violation": st["constraint_violation"],
     }
 
 
@@ -213,13 +296,15 @@ class BrachistochroneODE(om.ExplicitComponent):
         partials["vdot", "theta"] = -g * s
 
 
-def build_brachistochrone(num_segments: int = 15, order: int = 3, maxiter: int = 500, tol: float = 1e-10) -> om.Problem:
-    """tetheropt's brachistochrone (same end points, bounds and guess) in Dymos."""
+def build_brachistochrone(
+    num_segments: int = 15, order: int = 3, kind: str = "gauss-lobatto", max_iter: int | None = None,
+    tol: float | None = None,
+) -> om.Problem:
+    """tetheropt's brachistochrone (same end points, bounds and guess) in Dymos, under IPOPT."""
     p = om.Problem(reports=False)
-    p.driver = om.ScipyOptimizeDriver(optimizer="SLSQP", maxiter=maxiter, tol=tol, disp=False)
-    p.driver.declare_coloring()
+    p.driver = ipopt_driver(tol, max_iter)
     traj = p.model.add_subsystem("traj", dm.Trajectory())
-    tx = dm.GaussLobatto(num_segments=num_segments, order=order)
+    tx = transcription(kind, num_segments, order)
     phase = traj.add_phase("phase0", dm.Phase(ode_class=BrachistochroneODE, transcription=tx))
     phase.set_time_options(fix_initial=True, duration_bounds=(0.5, 10.0), units=None)
     phase.add_state("x", rate_source="xdot", fix_initial=True, fix_final=True, units=None, lower=0.0, upper=10.0)
@@ -248,7 +333,31 @@ def timed_setup(builder, *args, **kwargs) -> tuple[om.Problem, float]:
     return p, time.perf_counter() - start
 
 
+def main(argv=None) -> int:
+    """``python benchmarks/dymos_tether.py``: one Dymos + IPOPT solve of the note scenario, as a
+    whole process (the peer of ``tetheropt solve`` in ``bench_process.py``). Exit 0 if IPOPT
+    converged, 1 if not."""
+    ap = argparse.ArgumentParser(description="Solve the note's tether rendezvous with Dymos + IPOPT")
+    ap.add_argument("--kind", choices=TRANSCRIPTIONS, default="radau")
+    ap.add_argument("--segments", type=int, default=5)
+    ap.add_argument("--order", type=int, default=10)
+    ap.add_argument("--capture", default="am", help="tip, am or a mass index")
+    args = ap.parse_args(argv)
+    sc = load_scenario(None).updated({"tether.capture": args.capture})
+    p = build_tether(build_problem(sc), args.segments, args.order, args.kind)
+    r = run(p)
+    nodes = node_count(args.kind, args.segments, args.order)
+    print(f"Dymos {args.kind} {args.segments} seg x order {args.order} ({nodes} nodes)")
+    print(f"solver          {r['status']}, {r['iterations']} iterations, IPOPT {r['ipopt_s']:.2f} s")
+    print(f"cost J (Eq. 17) {r['cost'] * sc.reference_length_km**2:.6g} km^2 rad")
+    return 0 if r["success"] else 1
+
+
 __all__ = [
+    "TRANSCRIPTIONS",
+    "ipopt_driver",
+    "transcription",
+    "node_count",
     "TetherODE",
     "BrachistochroneODE",
     "build_tether",
@@ -257,4 +366,9 @@ __all__ = [
     "run",
     "tether_cost",
     "timed_setup",
+    "main",
 ]
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
