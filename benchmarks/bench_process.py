@@ -110,7 +110,7 @@ def main(argv=None) -> int:
         print(f"Dymos peer unavailable ({exc}): pip install -e './tetheropt[bench]'")
         return 2
     script = Path(sys.executable).with_name("tetheropt")  # the console script of this environment
-    exe = [str(script)] if script.exists() else [sys.executable, "-m", "tetheropt.cli"]
+    exe = [str(script)] if script.exists() else [sys.executable, "-c", "from tetheropt.cli import main; raise SystemExit(main())"]
     rows = []
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="tetheropt-bench-process-") as work:

@@ -47,10 +47,10 @@ import dymos as dm  # noqa: E402
 import openmdao.api as om  # noqa: E402
 from openmdao_ipopt import IpoptDriver  # noqa: E402
 
-from tetheropt.guess import fixed_length_guess  # noqa: E402
-from tetheropt.rendezvous import COST_SCALE, U_SCALE, RendezvousProblem, build_problem  # noqa: E402
-from tetheropt.scenario import load_scenario  # noqa: E402
-from tetheropt.transcription import DEFAULT_IPOPT  # noqa: E402
+from tetheropt.tether.guess import fixed_length_guess  # noqa: E402
+from tetheropt.tether.rendezvous import COST_SCALE, U_SCALE, RendezvousProblem, build_problem  # noqa: E402
+from tetheropt.tether.scenario import load_scenario  # noqa: E402
+from tetheropt.ocp.transcription import DEFAULT_IPOPT  # noqa: E402
 
 #: ``add_state`` keywords of the cost state. Scaled as the objective (``ref``, ``defect_ref``)
 #: and bounded below by 0 (it integrates a square from 0, so the bound holds at every feasible
@@ -279,7 +279,7 @@ class BrachistochroneODE(om.ExplicitComponent):
         self.declare_partials("vdot", "theta", rows=ar, cols=ar)
 
     def compute(self, inputs, outputs):
-        from tetheropt.problems import BRACHISTOCHRONE_G as g
+        from tetheropt.ocp.examples import BRACHISTOCHRONE_G as g
 
         v, th = inputs["v"], inputs["theta"]
         outputs["xdot"] = v * np.sin(th)
@@ -287,7 +287,7 @@ class BrachistochroneODE(om.ExplicitComponent):
         outputs["vdot"] = g * np.cos(th)
 
     def compute_partials(self, inputs, partials):
-        from tetheropt.problems import BRACHISTOCHRONE_G as g
+        from tetheropt.ocp.examples import BRACHISTOCHRONE_G as g
 
         v, th = inputs["v"], inputs["theta"]
         s, c = np.sin(th), np.cos(th)
