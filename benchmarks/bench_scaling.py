@@ -81,12 +81,15 @@ def scenario():
     return load_scenario(None).updated({"tether.capture": "am"})
 
 
-def ours(mesh: Mesh, max_wall: float) -> dict:
+def ours(mesh: Mesh, max_wall: float, max_iter: int | None = None) -> dict:
     """One fresh tetheropt build and solve of ``mesh``."""
     sc = scenario()
     problem = build_problem(sc, mesh)
     guess = fixed_length_guess(problem)
-    tr = Transcription(problem.ocp, mesh, {**ipopt_options(sc), "max_wall_time": max_wall})
+    opts = {**ipopt_options(sc), "max_wall_time": max_wall}
+    if max_iter is not None:
+        opts["max_iter"] = max_iter
+    tr = Transcription(problem.ocp, mesh, opts)
     sol = tr.solve(guess)
     return {
         "tool": "tetheropt",
@@ -103,14 +106,14 @@ def ours(mesh: Mesh, max_wall: float) -> dict:
     }
 
 
-def dymos(kind: str, segments: int, degree: int, max_wall: float) -> dict:
+def dymos(kind: str, segments: int, degree: int, max_wall: float, max_iter: int | None = None) -> dict:
     """One fresh Dymos build and run on the nodes of tetheropt's ``segments x degree`` mesh."""
     import dymos_tether as D
 
     sc = scenario()
     order = degree if kind == "radau" else degree + 1
     p, setup = D.timed_setup(D.build_tether, build_problem(sc), segments, order, kind,
-                             ipopt={"max_wall_time": max_wall})
+                             max_iter=max_iter, ipopt={"max_wall_time": max_wall})
     r = D.run(p)
     return {
         "tool": "Dymos",
@@ -217,6 +220,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=1)
     ap.add_argument("--dymos-max-nodes", type=int, default=None, help="skip Dymos above this node count")
     ap.add_argument("--max-wall", type=float, default=1800.0, help="IPOPT max_wall_time per run, s")
+    ap.add_argument("--max-iter", type=int, default=None, help="IPOPT max_iter (default: the scenario's, 3000)")
     ap.add_argument("--figure", type=Path, default=DEFAULT_FIGURE, help="'-': no figure")
     ap.add_argument("--jsonl", type=Path, default=None, help="also append every row to this file")
     args = ap.parse_args(argv)
@@ -247,10 +251,11 @@ def main(argv=None) -> int:
         k = max(1, round(n / args.degree))
         for scheme in args.schemes:
             mesh = Mesh.uniform(k, args.degree, scheme)
-            record(median_row([ours(mesh, args.max_wall) for _ in range(max(1, args.repeats))]))
+            record(median_row([ours(mesh, args.max_wall, args.max_iter) for _ in range(max(1, args.repeats))]))
             kind = PEER[scheme]
             if kind in (args.dymos or []) and (args.dymos_max_nodes is None or mesh.n_state_points <= args.dymos_max_nodes):
-                record(median_row([dymos(kind, k, args.degree, args.max_wall) for _ in range(max(1, args.repeats))]))
+                record(median_row([dymos(kind, k, args.degree, args.max_wall, args.max_iter)
+                                   for _ in range(max(1, args.repeats))]))
     print(f"\n# scaling, note scenario (AM), default guess, medians of {args.repeats} run(s), "
           f"{time.perf_counter() - start:.0f} s in all; {machine()}")
     print(table(rows, COLUMNS))
