@@ -168,12 +168,14 @@ def build_tether(
     ipopt: dict | None = None,
     state_options: dict | None = None,
     cost_ref: float = 1.0 / COST_SCALE,
+    control_ref: float = U_SCALE,
 ) -> om.Problem:
     """The Dymos problem of ``problem`` (a 2-segment :class:`RendezvousProblem`), set up and guessed.
 
     ``state_options`` overrides ``phase.add_state`` keywords per state name (e.g. ``{"J":
     {"defect_ref": 1.0}}``), for scaling experiments; the defaults are described in the module
-    docstring. ``cost_ref`` is the objective's ``ref`` (default: tetheropt's scaling).
+    docstring. ``cost_ref`` is the objective's ``ref`` and ``control_ref`` the tensions' (defaults:
+    tetheropt's scaling).
     """
     extra = state_options or {}
     sc = problem.scenario
@@ -206,7 +208,7 @@ def build_tether(
     ulo, uhi = problem.ocp.bounds["u"]
     for k, name in enumerate(CONTROL_NAMES):
         phase.add_control(
-            name, units=None, lower=float(ulo[k]), upper=float(uhi[k]), ref=U_SCALE,
+            name, units=None, lower=float(ulo[k]), upper=float(uhi[k]), ref=control_ref,
             continuity=False, rate_continuity=False, targets=[name],
         )
     phase.add_boundary_constraint("th_diff", loc="initial", equals=0.0)
