@@ -61,6 +61,7 @@ COLUMNS = [
     ("total s", "total_s", "{:.3f}"),
     ("solve s", "solve_s", "{:.3f}"),
     ("iterations", "iterations", "{}"),
+    ("ms / iteration", "ms_per_iteration", "{:.1f}"),
     ("cost km^2 rad", "cost", "{:.5g}"),
     ("status", "status", ""),
 ]
@@ -70,6 +71,7 @@ RATIO_COLUMNS = [
     ("pair (Dymos / ours)", "pair", ""),
     ("total ratio", "total_ratio", "{:.2f}x"),
     ("solve ratio", "solve_ratio", "{:.2f}x"),
+    ("per-iteration ratio", "iter_ratio", "{:.2f}x"),
     ("iterations (Dymos, ours)", "iters", ""),
     ("cost Dymos", "cost_dymos", "{:.5g}"),
     ("cost ours", "cost_ours", "{:.5g}"),
@@ -135,6 +137,7 @@ def median_row(runs: list[dict]) -> dict:
     for key in ("setup_s", "solve_s", "total_s"):
         out[key] = statistics.median(r[key] for r in runs)
     out["repeats"] = len(runs)
+    out["ms_per_iteration"] = 1e3 * out["solve_s"] / max(1, out["iterations"])
     return out
 
 
@@ -154,6 +157,7 @@ def ratios(rows: list[dict]) -> list[dict]:
             "pair": f"{d['mesh']} / {r['mesh']}",
             "total_ratio": d["total_s"] / r["total_s"],
             "solve_ratio": d["solve_s"] / r["solve_s"],
+            "iter_ratio": d["ms_per_iteration"] / r["ms_per_iteration"],
             "iters": f"{d['iterations']}, {r['iterations']}",
             "cost_dymos": d["cost"],
             "cost_ours": r["cost"],
@@ -223,7 +227,11 @@ def main(argv=None) -> int:
     ap.add_argument("--max-iter", type=int, default=None, help="IPOPT max_iter (default: the scenario's, 3000)")
     ap.add_argument("--figure", type=Path, default=DEFAULT_FIGURE, help="'-': no figure")
     ap.add_argument("--jsonl", type=Path, default=None, help="also append every row to this file")
+    ap.add_argument("--from-jsonl", type=Path, nargs="+", default=None, metavar="JSONL",
+                    help="measure nothing: print the tables and draw the figure from saved rows (later files win)")
     args = ap.parse_args(argv)
+    if args.from_jsonl:
+        return report(load_rows(args.from_jsonl), args.figure, "saved rows: " + ", ".join(map(str, args.from_jsonl)))
     if args.dymos:
         try:
             import dymos_tether  # noqa: F401
@@ -256,16 +264,32 @@ def main(argv=None) -> int:
             if kind in (args.dymos or []) and (args.dymos_max_nodes is None or mesh.n_state_points <= args.dymos_max_nodes):
                 record(median_row([dymos(kind, k, args.degree, args.max_wall, args.max_iter)
                                    for _ in range(max(1, args.repeats))]))
-    print(f"\n# scaling, note scenario (AM), default guess, medians of {args.repeats} run(s), "
-          f"{time.perf_counter() - start:.0f} s in all; {machine()}")
+    return report(rows, args.figure, f"medians of {args.repeats} run(s), {time.perf_counter() - start:.0f} s in all; "
+                  f"{machine()}")
+
+
+def load_rows(paths: list[Path]) -> list[dict]:
+    """Rows saved with ``--jsonl``; a later row replaces an earlier one of the same tool, scheme and nodes."""
+    rows: dict[tuple, dict] = {}
+    for path in paths:
+        for line in Path(path).read_text().splitlines():
+            if line.strip():
+                r = json.loads(line)
+                rows[(r["tool"], r["scheme"], r["nodes"])] = r
+    return sorted(rows.values(), key=lambda r: (r["nodes"], r["tool"] != "tetheropt", r["scheme"]))
+
+
+def report(rows: list[dict], fig: Path, note: str) -> int:
+    """Print the rows and the Dymos / tetheropt ratios; draw the figure unless ``fig`` is '-'."""
+    print(f"\n# scaling, note scenario (AM), default guess; {note}")
     print(table(rows, COLUMNS))
     rat = ratios(rows)
     if rat:
-        print("\n# Dymos / tetheropt, same nodes, this run")
+        print("\n# Dymos / tetheropt, same nodes, same run")
         print(table(rat, RATIO_COLUMNS))
-    if str(args.figure) != "-":
-        figure(rows, args.figure)
-        print(f"\nfigure: {args.figure}")
+    if str(fig) != "-":
+        figure(rows, fig)
+        print(f"\nfigure: {fig}")
     return 0
 
 
