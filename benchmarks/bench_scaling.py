@@ -203,9 +203,10 @@ def figure(rows: list[dict], path: Path) -> None:
     for ax in (ax_t, ax_i):
         ax.grid(True, which="both", alpha=0.3)
     ax_t.legend(fontsize=8)
-    fig.suptitle("Note scenario, AM capture, default guess; meshes K x N, N = "
-                 f"{sorted({int(r['mesh'].split('x')[-1].split()[-1]) for r in rows if r['tool'] == 'tetheropt'})}",
-                 fontsize=10)
+    degrees = sorted({int(r["mesh"].split("x")[-1]) for r in rows if r["tool"] == "tetheropt"})
+    fig.suptitle("Note scenario, AM capture, default guess; multi-interval meshes K x N, N = "
+                 + ", ".join(map(str, degrees)) + "; x = IPOPT did not converge (iteration or wall-time cap)",
+                 fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.png")

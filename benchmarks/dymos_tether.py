@@ -31,7 +31,9 @@ cyipopt-wheels). The model is the same problem tetheropt solves, as faithfully a
 from __future__ import annotations
 
 import argparse
+import atexit
 import os
+import shutil
 import tempfile
 import time
 
@@ -41,7 +43,9 @@ from scipy.integrate import cumulative_trapezoid
 
 # OpenMDAO writes a "<problem>_out" folder (coloring files, the Dymos recorder) per problem into
 # its work directory: keep them out of the checkout unless the caller chose a place
-os.environ.setdefault("OPENMDAO_WORKDIR", tempfile.mkdtemp(prefix="tetheropt-dymos-"))
+if "OPENMDAO_WORKDIR" not in os.environ:  # ours: removed when the process ends
+    os.environ["OPENMDAO_WORKDIR"] = tempfile.mkdtemp(prefix="tetheropt-dymos-")
+    atexit.register(shutil.rmtree, os.environ["OPENMDAO_WORKDIR"], ignore_errors=True)
 
 import dymos as dm  # noqa: E402
 import openmdao.api as om  # noqa: E402
