@@ -64,6 +64,7 @@ COLUMNS = [
     ("ms / iteration", "ms_per_iteration", "{:.1f}"),
     ("cost km^2 rad", "cost", "{:.5g}"),
     ("status", "status", ""),
+    ("Dymos: max constraint violation (scaled)", "violation", "{:.1e}"),
 ]
 
 RATIO_COLUMNS = [
@@ -129,6 +130,7 @@ def dymos(kind: str, segments: int, degree: int, max_wall: float, max_iter: int 
         "iterations": r["iterations"],
         "cost": r["cost"] * sc.reference_length_km**2,
         "status": r["status"],
+        "violation": r["constraint_violation"],
     }
 
 
@@ -195,9 +197,10 @@ def figure(rows: list[dict], path: Path) -> None:
         ref = [r for r in rows if r["tool"] == "tetheropt" and r["nodes"] == ns[0]]
         if ref:
             t0 = min(r["total_s"] for r in ref)
-            ax_t.plot(ns, [t0 * n / ns[0] for n in ns], ":", color="0.5", label="linear growth")
+            ax_t.plot(ns, [t0 * n / ns[0] for n in ns], ":", color="0.5",
+                      label=f"linear growth from tetheropt at {ns[0]} nodes")
     ax_t.set(xscale="log", yscale="log", xlabel="state nodes", ylabel="whole solve time (s)",
-             title="Solve time (build + IPOPT)")
+             title="Solve time (build + IPOPT; at x: time to the cap)")
     ax_i.set(xscale="log", yscale="log", xlabel="state nodes", ylabel="IPOPT iterations",
              title="Iterations (x: not converged)")
     for ax in (ax_t, ax_i):
