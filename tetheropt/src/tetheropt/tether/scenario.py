@@ -26,16 +26,32 @@ scenario). Keys are addressed as ``section.key`` in error messages and in sweeps
                                    rescaled by ``m_1 / m_n`` so that the bounds in newtons stay the same
 ``window.nu_start_rad``            window start ``nu_0`` (rad of mother orbit angle)
 ``window.nu_end_rad``              window end ``nu_f`` (rad)
+``window.cost_rad``                ``[]``: Eq. (17) counts the whole window; ``[a, b]``: it counts
+                                   ``nu in [a, b]`` only (inside the window), while the whole window is
+                                   still simulated and constrained (e.g. the cost after the transient)
+``control.representation``         how the tensions are represented and commanded:
+                                   ``"constant"`` (zero-order hold: one tension per command period),
+                                   ``"linear"`` (first-order hold: linear between commands) or
+                                   ``"polynomial"`` (the note's: a Lagrange polynomial per mesh
+                                   interval through the node values, bounded only at the nodes)
+``control.period_s``               command period (s) of ``constant``/``linear``: the window is split
+                                   into ``ceil(window / period)`` equal command intervals
 ``initial.length_rates``           ``"zero"`` (note Eq. 19), ``"free"`` or ``"bounded"``
 ``initial.length_rate_bound_m_s``  with ``"bounded"``: ``|dl_j/dt(nu_0)| <=`` this (m/s), ``> 0``;
                                    ignored otherwise
+``guess.kind``                     ``"fixed-length"`` (the note's: the chain propagated with fixed
+                                   lengths) or ``"tracking"`` (the capture mass on the payload at every
+                                   instant, :func:`tetheropt.tether.guess.tracking_guess`)
 ``guess.lengths_km``               segment lengths of the fixed-length guess (km), or ``[]`` = auto
 ``guess.theta_rad``                common initial angle of the guess (rad)
 ``guess.theta_rate``               common initial angle rate of the guess, d theta / d nu
-``mesh.scheme``                    ``"lgl"`` or ``"lgr"``
-``mesh.intervals``                 number of mesh intervals
+``mesh.scheme``                    ``"lgl"`` or ``"lgr"`` (``constant``/``linear`` controls need ``"lgr"``)
+``mesh.intervals``                 polynomial controls: number of mesh intervals over the window;
+                                   ``constant``/``linear``: mesh intervals per command interval
 ``mesh.degree``                    polynomial degree per interval (``N``; the note uses one of 50)
 ``mesh.refine``                    hp mesh refinement until the errors pass (:mod:`tetheropt.ocp.refine`)
+``mesh.refine_budget_s``           wall-clock budget of the refinement (s): it stops with the best
+                                   verified mesh so far when the next solve would start after it
 ``mesh.defect_tol``                relative dynamics defect / local propagation error tolerance
 ``mesh.control_tol``               allowed control-polynomial excursion outside the tension bounds,
                                    relative to the bound range
@@ -46,22 +62,48 @@ scenario). Keys are addressed as ``section.key`` in error messages and in sweeps
 ``mesh.max_degree``                degree cap per interval
 ``solver.tol``                     IPOPT tolerance
 ``solver.max_iter``                IPOPT iteration cap
+``solver.acceptable_tol``          IPOPT's "acceptable" tolerance: 15 consecutive iterations within it
+                                   (and within the next key) end the solve as
+                                   ``Solved_To_Acceptable_Level`` (converged, and reported as such)
+``solver.acceptable_obj_change_tol``  relative objective change per iteration the acceptable stop also
+                                   requires (default 1e20: not checked). The shipped ``note-tip``
+                                   sets (1e-3, 1e-5): that stops the degenerate tip-capture optimum
+                                   (slack tethers, IPOPT creeping for thousands of iterations) after
+                                   ~50 iterations; for AM capture it stops early (measured), so the
+                                   default does not
 ``verify.rtol`` / ``verify.atol``  DOP853 tolerances of the independent propagation
 ``verify.tolerance_m``             largest allowed |propagated - collocated| distance (m)
 =================================  ====================================================================
 
+Validity ranges beyond the obvious signs and orders (each violation is a :class:`ScenarioError`
+naming the key): the orbits are about the Earth, and the payload orbit must clear its
+equatorial radius (6378.137 km, WGS-84) by at least 100 km (the Karman line), i.e.
+``R_p >= 6478.137 km``; the capture mass ``c`` must be able to reach the payload orbit,
+``R_s - R_p <= c x l_max``; ``verify.tolerance_m <= 40`` m (the largest proximity threshold
+the tool reports: with a looser tolerance no reported proximity metric is confirmed);
+``solver.max_iter <= 2^31 - 1`` (IPOPT's integer); at most 100 masses, and at most 20 000
+state nodes in the initial mesh (``mesh.intervals x mesh.degree + 1``) and in the refinement
+caps.
+
 The note gives no physical masses; the default 660 kg AM and 1000 kg tip reproduce its
 ``Pi = 0.66`` and only set the newton scale of the tensions.
+
+The defaults are the note's problem (Eqs. 7-19) with *flyable* tensions: piecewise constant at a
+9 s command period, LGR collocation of degree 3 inside each command interval. The note's own
+discretisation (one LGL interval of degree 50, polynomial tensions) is the shipped scenario
+``note-replica`` (``tetheropt solve note-replica``).
 """
 
 from __future__ import annotations
 
 import math
+import re
 import sys
 from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
+from ..io.errors import InputError
 from ..ocp.settings import RefineSettings
 
 if sys.version_info >= (3, 11):
@@ -74,8 +116,43 @@ else:  # pragma: no cover
 _REFINE = RefineSettings()
 
 
-class ScenarioError(ValueError):
+#: most command intervals a scenario may ask for
+MAX_COMMANDS = 5000
+
+
+class ScenarioError(InputError):
     """An invalid scenario; the message names the offending key."""
+
+
+#: equatorial radius of the Earth (km, WGS-84) and the least altitude of the payload orbit (km)
+EARTH_RADIUS_KM = 6378.137
+MIN_ALTITUDE_KM = 100.0
+#: largest ``verify.tolerance_m`` (m): the largest proximity threshold the tool reports
+MAX_TOLERANCE_M = 40.0
+#: IPOPT's iteration counter is a C int
+MAX_IPOPT_ITER = 2**31 - 1
+#: size caps: masses, state nodes of a mesh
+MAX_MASSES, MAX_NODES = 100, 20_000
+
+#: names of scenarios and sweeps become file names (default output folders): a safe alphabet
+NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
+
+
+def check_name(value: Any, key: str = "name") -> str:
+    """``value`` if it is a safe name (letters, digits, ``.``, ``_``, ``-``; starts with a letter or
+    digit; at most 100 characters), else :class:`ScenarioError` naming ``key``."""
+    if not isinstance(value, str) or not NAME_PATTERN.fullmatch(value):
+        raise ScenarioError(
+            f"{key}: {value!r} is not a safe name: use 1-100 letters, digits, '.', '_' or '-', starting "
+            "with a letter or digit (it becomes part of the output folder name)"
+        )
+    return value
+
+
+def safe_name(text: str, fallback: str = "scenario") -> str:
+    """A safe name made from ``text`` (a file name): other characters become ``-``."""
+    name = re.sub(r"[^A-Za-z0-9._-]+", "-", text).lstrip("._-")[:100].rstrip("-")
+    return name or fallback
 
 
 SECTIONS: dict[str, tuple[str, ...]] = {
@@ -92,14 +169,16 @@ SECTIONS: dict[str, tuple[str, ...]] = {
         "reel_rate_max_m_s",
         "actuator_mass",
     ),
-    "window": ("nu_start_rad", "nu_end_rad"),
+    "window": ("nu_start_rad", "nu_end_rad", "cost_rad"),
+    "control": ("representation", "period_s"),
     "initial": ("length_rates", "length_rate_bound_m_s"),
-    "guess": ("lengths_km", "theta_rad", "theta_rate"),
+    "guess": ("kind", "lengths_km", "theta_rad", "theta_rate"),
     "mesh": (
         "scheme",
         "intervals",
         "degree",
         "refine",
+        "refine_budget_s",
         "defect_tol",
         "control_tol",
         "refine_iterations",
@@ -108,7 +187,7 @@ SECTIONS: dict[str, tuple[str, ...]] = {
         "min_degree",
         "max_degree",
     ),
-    "solver": ("tol", "max_iter"),
+    "solver": ("tol", "max_iter", "acceptable_tol", "acceptable_obj_change_tol"),
     "verify": ("rtol", "atol", "tolerance_m"),
 }
 
@@ -133,15 +212,20 @@ class Scenario:
     actuator_mass: bool = True
     nu_start_rad: float = -0.5
     nu_end_rad: float = 0.5
+    cost_rad: tuple[float, ...] = ()
+    representation: str = "constant"
+    period_s: float = 9.0
     length_rates: str = "zero"
     length_rate_bound_m_s: float = 0.0
+    kind: str = "fixed-length"
     lengths_km: tuple[float, ...] = ()
     theta_rad: float = 0.0
     theta_rate: float = 0.0
-    scheme: str = "lgl"
+    scheme: str = "lgr"
     intervals: int = 1
-    degree: int = 50
+    degree: int = 3
     refine: bool = False
+    refine_budget_s: float = 180.0
     defect_tol: float = _REFINE.tol
     control_tol: float = _REFINE.control_tol
     refine_iterations: int = _REFINE.max_iterations
@@ -151,6 +235,8 @@ class Scenario:
     max_degree: int = _REFINE.max_degree
     tol: float = 1e-9
     max_iter: int = 3000
+    acceptable_tol: float = 1e-7
+    acceptable_obj_change_tol: float = 1e20
     rtol: float = 1e-11
     atol: float = 1e-12
     tolerance_m: float = 1.0
@@ -205,6 +291,38 @@ class Scenario:
         """Seconds per unit of nondimensional time ``nu``."""
         return 1.0 / self.omega
 
+    @property
+    def guess_kind(self) -> str:
+        """``guess.kind``: the family of the initial guess."""
+        return self.kind
+
+    @property
+    def window_s(self) -> float:
+        """Length of the rendezvous window (s)."""
+        return (self.nu_end_rad - self.nu_start_rad) * self.time_unit_s
+
+    @property
+    def commands(self) -> int:
+        """Number of command intervals of ``constant``/``linear`` tensions (0 for polynomial)."""
+        if self.representation == "polynomial":
+            return 0
+        return max(1, math.ceil(self.window_s / self.period_s - 1e-9))
+
+    @property
+    def command_period_s(self) -> float:
+        """The actual command period (s): the window over :attr:`commands` (<= ``control.period_s``)."""
+        return self.window_s / self.commands if self.commands else float("nan")
+
+    @property
+    def mesh_intervals(self) -> int:
+        """Mesh intervals over the window (before any split at the cost window)."""
+        return self.intervals * self.commands if self.commands else self.intervals
+
+    @property
+    def cost_window(self) -> tuple[float, float] | None:
+        """``(a, b)`` where Eq. (17) counts (rad), or None for the whole window."""
+        return (float(self.cost_rad[0]), float(self.cost_rad[1])) if self.cost_rad else None
+
     def refine_settings(self) -> RefineSettings:
         """The ``mesh.*`` refinement keys, the verification tolerance (m) and the propagation
         tolerances as the method's :class:`RefineSettings`."""
@@ -219,11 +337,22 @@ class Scenario:
             control_tol=self.control_tol,
             rtol=self.rtol,
             atol=self.atol,
+            time_budget_s=self.refine_budget_s,
         )
 
     def minutes(self, nu):
         """Physical time in minutes of nondimensional time(s) ``nu`` (``t = nu / omega``)."""
         return nu * (self.time_unit_s / 60.0)
+
+    def units(self) -> dict[str, float]:
+        """The physical values of the nondimensional units (``summary.units`` of every result)."""
+        return {
+            "omega_rad_s": self.omega,
+            "time_unit_s": self.time_unit_s,
+            "speed_unit_m_s": self.speed_unit_m_s,
+            "tension_unit_N": self.tension_unit_n,
+            "length_unit_km": self.reference_length_km,
+        }
 
     @property
     def speed_unit_m_s(self) -> float:
@@ -295,7 +424,7 @@ def _flatten(data: dict[str, Any]) -> dict[str, Any]:
     flat: dict[str, Any] = {}
     for key, value in data.items():
         if key == "name":
-            flat["name"] = str(value)
+            flat["name"] = value
             continue
         if key not in SECTIONS:
             raise ScenarioError(f"unknown scenario section {key!r}; expected one of {sorted(SECTIONS)}")
@@ -343,6 +472,7 @@ def _check_types(s: Scenario) -> None:
 def _validate(s: Scenario) -> None:
     """Raise :class:`ScenarioError` naming the first invalid key."""
     _check_types(s)
+    check_name(s.name)
 
     def need(cond: bool, key: str, msg: str) -> None:
         if not cond:
@@ -355,10 +485,18 @@ def _validate(s: Scenario) -> None:
         "payload_radius_km",
         f"the payload must be below the mother (R_p < R_s), got R_p={s.payload_radius_km} >= R_s={s.mother_radius_km}",
     )
+    floor = EARTH_RADIUS_KM + MIN_ALTITUDE_KM
+    need(
+        s.payload_radius_km >= floor,
+        "payload_radius_km",
+        f"the payload orbit must be at least {MIN_ALTITUDE_KM:g} km above the Earth's equatorial radius "
+        f"({EARTH_RADIUS_KM} km): R_p >= {floor} km, got {s.payload_radius_km}",
+    )
     need(s.mu_km3_s2 > 0, "mu_km3_s2", "must be positive")
     need(s.reference_length_km > 0, "reference_length_km", "must be positive")
     need(len(s.masses_kg) >= 1, "masses_kg", "needs at least one mass")
     need(all(m > 0 for m in s.masses_kg), "masses_kg", f"masses must be positive, got {list(s.masses_kg)}")
+    need(len(s.masses_kg) <= MAX_MASSES, "masses_kg", f"at most {MAX_MASSES} masses, got {len(s.masses_kg)}")
     valid_capture = s.capture in ("tip", "am") or (s.capture.isdigit() and 1 <= int(s.capture) <= len(s.masses_kg))
     need(valid_capture, "capture", f"must be 'tip', 'am' or a mass index 1..{len(s.masses_kg)}, got {s.capture!r}")
     for key in ("tension_bounds", "length_bounds_km"):
@@ -367,9 +505,39 @@ def _validate(s: Scenario) -> None:
         need(lo_hi[0] <= lo_hi[1], key, f"lower bound {lo_hi[0]} is above upper bound {lo_hi[1]}")
     need(s.tension_bounds[0] >= 0, "tension_bounds", "a tether cannot push: the lower tension bound must be >= 0")
     need(s.length_bounds_km[0] > 0, "length_bounds_km", "the lower length bound must be positive")
+    reach, gap = s.capture_node * s.length_bounds_km[1], s.mother_radius_km - s.payload_radius_km
+    need(
+        gap <= reach,
+        "length_bounds_km",
+        f"the tether cannot span the orbit gap: the capture mass (mass {s.capture_node}) hangs at most "
+        f"{s.capture_node} x {s.length_bounds_km[1]:g} = {reach:g} km below the mother, "
+        f"the gap R_s - R_p is {gap:g} km",
+    )
     need(0 < s.angle_bound_rad < math.pi / 2 + 1e-12, "angle_bound_rad", "must be in (0, pi/2]")
     need(s.nu_end_rad > s.nu_start_rad, "nu_end_rad", f"empty window [{s.nu_start_rad}, {s.nu_end_rad}]")
     need(s.nu_end_rad - s.nu_start_rad <= 2 * math.pi, "nu_end_rad", "window longer than one orbit")
+    need(len(s.cost_rad) in (0, 2), "cost_rad", "expected [] (the whole window) or [start, end]")
+    if s.cost_rad:
+        a, b = s.cost_rad
+        need(a < b, "cost_rad", f"empty cost window [{a}, {b}]")
+        need(
+            s.nu_start_rad <= a and b <= s.nu_end_rad,
+            "cost_rad",
+            f"the cost window [{a}, {b}] must lie inside the window [{s.nu_start_rad}, {s.nu_end_rad}]",
+        )
+    need(
+        s.representation in ("constant", "linear", "polynomial"),
+        "representation",
+        f"must be 'constant', 'linear' or 'polynomial', got {s.representation!r}",
+    )
+    need(s.period_s > 0, "period_s", f"must be positive, got {s.period_s}")
+    if s.representation != "polynomial":
+        need(
+            s.window_s / s.period_s <= MAX_COMMANDS,
+            "period_s",
+            f"{s.period_s} s gives {math.ceil(s.window_s / s.period_s)} commands over the {s.window_s:.0f} s "
+            f"window; at most {MAX_COMMANDS}",
+        )
     need(
         s.length_rates in ("zero", "free", "bounded"),
         "length_rates",
@@ -395,34 +563,85 @@ def _validate(s: Scenario) -> None:
         f"({len(s.masses_kg)} x {s.length_bounds_km[0]} km): infeasible",
     )
     need(s.reel_rate_max_m_s >= 0, "reel_rate_max_m_s", "must be >= 0 (0 = no bound)")
+    need(
+        s.kind in ("fixed-length", "tracking"),
+        "kind",
+        f"must be 'fixed-length' or 'tracking', got {s.kind!r}",
+    )
     need(len(s.lengths_km) in (0, len(s.masses_kg)), "lengths_km", "give one length per segment, or [] for auto")
     need(all(v > 0 for v in s.lengths_km), "lengths_km", "lengths must be positive")
     need(abs(s.theta_rad) < s.angle_bound_rad, "theta_rad", "the guess angle must lie inside the angle bound")
     need(s.scheme in ("lgl", "lgr"), "scheme", f"must be 'lgl' or 'lgr', got {s.scheme!r}")
+    need(
+        s.representation == "polynomial" or s.scheme == "lgr",
+        "scheme",
+        f"{s.representation} tensions need 'lgr' collocation (LGL collocates both ends of every interval: "
+        "with one tension per interval the NLP has more defect equations than unknowns)",
+    )
     need(s.intervals >= 1, "intervals", "must be >= 1")
+    need(
+        s.mesh_intervals * s.degree + 1 <= MAX_NODES,
+        "intervals",
+        f"the mesh would have {s.mesh_intervals} x {s.degree} + 1 = {s.mesh_intervals * s.degree + 1} state nodes; "
+        f"at most {MAX_NODES}",
+    )
     need(2 <= s.degree <= 300, "degree", f"must be in 2..300, got {s.degree}")
     need(s.defect_tol > 0, "defect_tol", "must be positive")
     need(s.control_tol > 0, "control_tol", "must be positive")
     need(s.refine_iterations >= 1, "refine_iterations", "must be >= 1")
-    need(s.max_intervals >= s.intervals, "max_intervals", "must be >= mesh.intervals")
-    need(s.max_nodes >= 2, "max_nodes", "must be >= 2")
+    need(s.refine_budget_s > 0, "refine_budget_s", "must be positive (s)")
+    need(
+        s.max_intervals >= s.mesh_intervals,
+        "max_intervals",
+        f"must be >= the {s.mesh_intervals} mesh intervals of the initial mesh",
+    )
+    need(2 <= s.max_nodes <= MAX_NODES, "max_nodes", f"must be in 2..{MAX_NODES}, got {s.max_nodes}")
+    need(s.max_intervals <= MAX_NODES, "max_intervals", f"must be <= {MAX_NODES}, got {s.max_intervals}")
     need(2 <= s.min_degree <= s.max_degree, "min_degree", "need 2 <= min_degree <= max_degree")
     need(s.tol > 0, "tol", "must be positive")
-    need(s.max_iter >= 1, "max_iter", "must be >= 1")
+    need(
+        1 <= s.max_iter <= MAX_IPOPT_ITER,
+        "max_iter",
+        f"must be in 1..{MAX_IPOPT_ITER} (IPOPT's integer), got {s.max_iter}",
+    )
+    need(s.acceptable_tol >= s.tol, "acceptable_tol", f"must be >= solver.tol ({s.tol:g})")
+    need(s.acceptable_obj_change_tol > 0, "acceptable_obj_change_tol", "must be positive")
     need(s.rtol > 0 and s.atol > 0, "rtol", "tolerances must be positive")
-    need(s.tolerance_m > 0, "tolerance_m", "must be positive")
+    need(
+        0 < s.tolerance_m <= MAX_TOLERANCE_M,
+        "tolerance_m",
+        f"must be in (0, {MAX_TOLERANCE_M:g}] m (above the largest proximity threshold the check would confirm "
+        f"nothing the results report), got {s.tolerance_m}",
+    )
+
+
+def shipped_scenarios() -> dict[str, Path]:
+    """The scenario files shipped with the package, by name (``note``, ``note-replica``, ...)."""
+    folder = Path(__file__).resolve().parent / "scenarios"
+    return {p.stem: p for p in sorted(folder.glob("*.toml"))}
 
 
 def load_scenario(path: str | Path | None = None) -> Scenario:
-    """Load and validate a scenario TOML file; ``None`` gives the note's default scenario."""
+    """Load and validate a scenario TOML file; ``None`` gives the note's default scenario.
+
+    ``path`` may also be the name of a shipped scenario (:func:`shipped_scenarios`, e.g.
+    ``"note-replica"``) when no file of that name exists."""
     if path is None:
         return Scenario()
     p = Path(path)
+    if not p.is_file() and str(path) in shipped_scenarios():
+        p = shipped_scenarios()[str(path)]
     if not p.is_file():
-        raise ScenarioError(f"scenario file not found: {p}")
+        names = ", ".join(shipped_scenarios())
+        raise ScenarioError(f"scenario file not found: {p} (shipped scenarios: {names})")
     try:
         data = tomllib.loads(p.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{p}: not valid TOML: {exc}") from exc
-    data.setdefault("name", p.stem)
+    if not data:
+        raise ScenarioError(
+            f"{p}: the scenario file is empty; write the note's scenario with `tetheropt scenario --write {p.name}` "
+            "and edit it, or give no file for the note's scenario"
+        )
+    data.setdefault("name", safe_name(p.stem))
     return Scenario.from_dict(data)
