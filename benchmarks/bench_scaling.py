@@ -39,6 +39,7 @@ from common import machine, table
 
 from tetheropt.tether.guess import fixed_length_guess
 from tetheropt.ocp.mesh import Mesh
+from tetheropt.ocp.problem import SCALINGS
 from tetheropt.tether.rendezvous import build_problem
 from tetheropt.tether.scenario import load_scenario
 from tetheropt.workflows.solve import ipopt_options
@@ -56,6 +57,7 @@ PEER = {"lgr": "radau", "lgl": "gauss-lobatto"}
 COLUMNS = [
     ("tool", "tool", ""),
     ("transcription", "mesh", ""),
+    ("NLP scaling", "scaling", ""),
     ("nodes", "nodes", "{}"),
     ("NLP vars", "n_variables", "{}"),
     ("total s", "total_s", "{:.3f}"),
@@ -81,18 +83,20 @@ RATIO_COLUMNS = [
 
 
 def scenario():
-    return load_scenario(None).updated({"tether.capture": "am"})
+    """The note's scenario, AM capture, polynomial tensions (the representation Dymos' controls
+    have, on any uniform mesh)."""
+    return load_scenario(None).updated({"tether.capture": "am", "control.representation": "polynomial"})
 
 
-def ours(mesh: Mesh, max_wall: float, max_iter: int | None = None) -> dict:
-    """One fresh tetheropt build and solve of ``mesh``."""
+def ours(mesh: Mesh, max_wall: float, max_iter: int | None = None, scaling: str | None = None) -> dict:
+    """One fresh tetheropt build and solve of ``mesh`` (``scaling``: default the problem's)."""
     sc = scenario()
     problem = build_problem(sc, mesh)
     guess = fixed_length_guess(problem)
     opts = {**ipopt_options(sc), "max_wall_time": max_wall}
     if max_iter is not None:
         opts["max_iter"] = max_iter
-    tr = Transcription(problem.ocp, mesh, opts)
+    tr = Transcription(problem.ocp, mesh, opts, scaling=scaling)
     sol = tr.solve(guess)
     return {
         "tool": "tetheropt",
@@ -100,6 +104,7 @@ def ours(mesh: Mesh, max_wall: float, max_iter: int | None = None) -> dict:
         "mesh": f"{mesh.scheme.upper()} {mesh.intervals} x {mesh.degrees[0]}",
         "nodes": mesh.n_state_points,
         "n_variables": tr.n_variables,
+        "scaling": tr.scaling,
         "setup_s": tr.setup_time,
         "solve_s": sol.solve_time,
         "total_s": tr.setup_time + sol.solve_time,
@@ -226,6 +231,8 @@ def main(argv=None) -> int:
     ap.add_argument("--dymos", nargs="*", choices=("radau", "gauss-lobatto"), default=["radau", "gauss-lobatto"],
                     help="Dymos transcriptions (none: tetheropt only)")
     ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--scaling", choices=SCALINGS, default=None,
+                    help="tetheropt's NLP scaling (default: the problem's, 'derived' for the tether)")
     ap.add_argument("--dymos-max-nodes", type=int, default=None, help="skip Dymos above this node count")
     ap.add_argument("--max-wall", type=float, default=1800.0, help="IPOPT max_wall_time per run, s")
     ap.add_argument("--max-iter", type=int, default=None, help="IPOPT max_iter (default: the scenario's, 3000)")
@@ -263,7 +270,8 @@ def main(argv=None) -> int:
         k = max(1, round(n / args.degree))
         for scheme in args.schemes:
             mesh = Mesh.uniform(k, args.degree, scheme)
-            record(median_row([ours(mesh, args.max_wall, args.max_iter) for _ in range(max(1, args.repeats))]))
+            record(median_row([ours(mesh, args.max_wall, args.max_iter, args.scaling)
+                               for _ in range(max(1, args.repeats))]))
             kind = PEER[scheme]
             if kind in (args.dymos or []) and (args.dymos_max_nodes is None or mesh.n_state_points <= args.dymos_max_nodes):
                 record(median_row([dymos(kind, k, args.degree, args.max_wall, args.max_iter)

@@ -40,7 +40,9 @@ COLUMNS = [
 
 
 def scenario(capture: str):
-    return load_scenario(None).updated({"tether.capture": capture})
+    """The note's scenario with its polynomial tensions (any uniform mesh; the flyable default's
+    command grid would need its breaks in the mesh)."""
+    return load_scenario(None).updated({"tether.capture": capture, "control.representation": "polynomial"})
 
 
 def solve_once(capture: str, mesh: Mesh, ipopt: dict | None = None, symbolic: str = "auto") -> dict:

@@ -15,7 +15,9 @@ only, while the dynamics and constraints still hold on the whole horizon: the in
 The callables receive CasADi ``SX`` column vectors and return ``SX`` expressions; they are
 traced once into :class:`casadi.Function` objects, which the transcription evaluates at the
 nodes and the verification evaluates numerically. Scales (``x_scale``, ``u_scale``, ``p_scale``,
-``cost_scale``) only change the NLP's internal variables, never the problem.
+``cost_scale``) only change the NLP's internal variables, never the problem; ``scaling`` names
+how a transcription scales the NLP by default (``"weights"``, ``"derived"``, ``"problem"``: see
+:mod:`tetheropt.ocp.transcription`), chosen per problem by measurement.
 """
 
 from __future__ import annotations
@@ -27,6 +29,8 @@ import casadi as ca
 import numpy as np
 
 Expr = ca.SX
+#: how a transcription scales the NLP (see :mod:`tetheropt.ocp.transcription`)
+SCALINGS = ("weights", "derived", "problem")
 DynamicsFn = Callable[[Expr, Expr, Expr, Expr], Expr]
 EndpointFn = Callable[[Expr, Expr, Expr, Expr, Expr], Expr]
 
@@ -77,6 +81,7 @@ class OptimalControlProblem:
     u_scale: Optional[Sequence[float]] = None
     p_scale: Optional[Sequence[float]] = None
     cost_scale: float = 1.0
+    scaling: str = "weights"
     cost_window: Optional[tuple[float, float]] = None
     state_names: Optional[Sequence[str]] = None
     control_names: Optional[Sequence[str]] = None
@@ -93,6 +98,8 @@ class OptimalControlProblem:
             raise ValueError(f"need t0 < tf_lb <= tf_ub, got {self.tf_bounds}")
         if self.running_cost is None and self.endpoint_cost is None:
             raise ValueError("the problem needs a running cost, an endpoint cost or both")
+        if self.scaling not in SCALINGS:
+            raise ValueError(f"scaling must be one of {SCALINGS}, got {self.scaling!r}")
         if self.cost_window is not None:
             ta, tb = (float(v) for v in self.cost_window)
             if self.tf is None or not self.t0 <= ta < tb <= self.tf:

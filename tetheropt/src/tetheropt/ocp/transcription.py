@@ -18,6 +18,35 @@ Costates are estimated from the defect multipliers ``nu`` by the covector mappin
 ``lambda_i = -nu_i / w_i`` at the collocation points (Fahroo & Ross 2001 for LGL, Garg et al.
 2010 for LGR); the sign and scale follow from the stationarity of the discrete Lagrangian with
 the defects written as above, and are checked against an analytic costate in the tests.
+
+Scaling (see :data:`SCALINGS`; the transcription's ``scaling=`` argument, by default the
+problem's ``OptimalControlProblem.scaling``). The NLP solves for scaled variables and scaled
+constraint rows; the problem and its KKT points are the same under every scaling, and every
+returned quantity is in problem units. Which local optimum IPOPT reaches, and in how many
+iterations, can differ:
+
+* ``"weights"`` (the default): the problem's ``x_scale``, ``u_scale``, ``p_scale``; defects in
+  integral form: the row of collocation point ``i`` is ``w_i (D X - (h/2) f)_i / x_scale``, the
+  residual's share ``(h/2) w_i (x' - f)_i`` of the integral over the interval. The end rows of
+  an LGL/LGR differentiation matrix are ``~N^2/4`` and their weights ``~2/N^2``, interior rows
+  ``~N`` with weights ``~1/N``: the weights equilibrate the rows, and they need no interval
+  length, so they hold on non-uniform (refined) meshes too.
+* ``"derived"``: ``"weights"`` and control scales from the bounds: each control bounded on both
+  sides is divided by ``max(|u_lb|, |u_ub|)`` (its NLP variable lies in ``[-1, 1]``); a control
+  without two finite bounds keeps the problem's ``u_scale`` (:func:`control_scales`). States and
+  parameters keep the problem's scales.
+* ``"problem"``: the problem's scales only, defect rows divided by the state scale (the
+  transcription before issue 12 item 4).
+
+Measured (IPOPT iterations from the same guess, ``problem -> weights -> derived``): on the tether
+rendezvous (tensions bounded 0.005..1000 nondimensional, hand scale 10), LGR ``K x 10`` meshes of
+51 to 2001 nodes 57-97 -> 45-80 (to 501 nodes) -> 41-61, all converged with ``derived``, no
+growth with the mesh; 1 x LGL 50 134 -> 38 (``derived``), same cost; the tether problem
+therefore declares ``scaling="derived"``. On the classic suite ``weights`` reaches the same
+optima as ``problem`` (equal to 1e-12 relative or better); ``derived`` takes Goddard's rocket
+(thrust bounded 0..193, hand scale 100) to another local optimum 7.9e-6 lower in final altitude,
+which is why it is not the default. States scaled from their bounds made the tether worse, so
+no scaling derives state scales. The README's performance section has the full measurement.
 """
 
 from __future__ import annotations
@@ -36,7 +65,7 @@ import scipy.sparse
 from .collocation import interpolation_matrix
 from .controls import ControlGrid
 from .mesh import Mesh, control_support, interpolate_states
-from .problem import OptimalControlProblem
+from .problem import SCALINGS, OptimalControlProblem
 
 ArrayFn = Callable[[np.ndarray], np.ndarray]
 #: ``on_iteration(iteration, cost, max_constraint_violation)``, called after every IPOPT iteration
@@ -159,10 +188,13 @@ class _IterationHook(ca.Callback):
     (KeyboardInterrupt on Ctrl-C; see :func:`_recording_signals`), stops IPOPT at its next
     iteration (the callback returns 1) and is re-raised by :meth:`Transcription.solve`."""
 
-    def __init__(self, n_w: int, n_g: int, n_p: int, cost_scale: float, lbg: np.ndarray, ubg: np.ndarray) -> None:
+    def __init__(
+        self, n_w: int, n_g: int, n_p: int, cost_scale: float, lbg: np.ndarray, ubg: np.ndarray, g_scale: np.ndarray
+    ) -> None:
+        """``g_scale``: the NLP row scale of each constraint; violations are reported unscaled by it."""
         ca.Callback.__init__(self)
         self.sizes = {"x": n_w, "lam_x": n_w, "g": n_g, "lam_g": n_g, "f": 1, "lam_p": n_p}
-        self.cost_scale, self.lbg, self.ubg = cost_scale, lbg, ubg
+        self.cost_scale, self.lbg, self.ubg, self.g_scale = cost_scale, lbg, ubg, g_scale
         self.on_iteration: Optional[IterationCallback] = None
         self.iteration = 0
         self.raised: Optional[BaseException] = None
@@ -190,7 +222,7 @@ class _IterationHook(ca.Callback):
         try:
             if self.on_iteration is not None:
                 g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
-                viol = float(np.max(np.maximum(self.lbg - g, g - self.ubg), initial=0.0))
+                viol = float(np.max(np.maximum(self.lbg - g, g - self.ubg) / self.g_scale, initial=0.0))
                 self.on_iteration(self.iteration, float(arg[ca.nlpsol_out().index("f")]) / self.cost_scale, viol)
             self.iteration += 1
             return [0]
@@ -243,8 +275,12 @@ class Transcription:
         control_midpoints: bool = False,
         symbolic: str = "auto",
         controls: ControlGrid | str = "polynomial",
+        scaling: Optional[str] = None,
     ) -> None:
-        """``controls``: the control representation, a :class:`ControlGrid` or its kind
+        """``scaling``: one of :data:`SCALINGS` (see the module docstring), default the problem's
+        ``scaling``.
+
+        ``controls``: the control representation, a :class:`ControlGrid` or its kind
         (``"polynomial"``, ``"constant"``, ``"linear"``; a kind alone puts one control interval on
         every mesh interval). ``constant``/``linear`` need an LGR mesh.
 
@@ -259,6 +295,16 @@ class Transcription:
         if control_midpoints and self.controls.bounded:
             raise ValueError("control_midpoints applies to polynomial controls only")
         self.control_midpoints = control_midpoints
+        scaling = ocp.scaling if scaling is None else scaling
+        if scaling not in SCALINGS:
+            raise ValueError(f"scaling must be one of {SCALINGS}, got {scaling!r}")
+        self.scaling = scaling
+        #: the NLP's variable scales (problem units per NLP unit): ``{"x", "u", "p"}``
+        self.scales = {
+            "x": ocp.scales["x"],
+            "u": control_scales(ocp) if scaling == "derived" else ocp.scales["u"],
+            "p": ocp.scales["p"],
+        }
         self.symbolic = symbolic_kind(mesh, symbolic)
         opts = dict(DEFAULT_IPOPT)
         opts.update(ipopt or {})
@@ -272,7 +318,7 @@ class Transcription:
         nx, nu, npar = ocp.n_x, ocp.n_u, ocp.n_p
         ns, nc = mesh.n_state_points, mesh.n_control_points
         npu = self.controls.n_params(mesh)
-        sx, su, sp = (ocp.scales[k] for k in ("x", "u", "p"))
+        sx, su, sp = (self.scales[k] for k in ("x", "u", "p"))
         sym = ca.MX if self.symbolic == "mx" else ca.SX
         xs, us, ps = sym.sym("X", nx, ns), sym.sym("U", nu, npu), sym.sym("P", npar)
         tfs = sym.sym("tf") if ocp.free_final_time else sym(ocp.tf)
@@ -288,7 +334,7 @@ class Transcription:
             else 1.0
             for k in range(mesh.intervals)
         ]
-        defects, path, cost = [], [], sym(0)
+        defects, rows, path, cost = [], [], [], sym(0)
         s_state = mesh.state_points()
         for k in range(mesh.intervals):
             ops = mesh.ops(k)
@@ -301,7 +347,9 @@ class Transcription:
             pk = ca.repmat(P, 1, m)
             fk = fns["f"].map(m)(xc, uk, pk, tk)
             d = xk @ ca.DM(ops.diff).T - 0.5 * h * fk
-            defects.append(ca.diag(ca.DM(1.0 / sx)) @ d)
+            row = np.outer(1.0 / sx, np.ones(m) if self.scaling == "problem" else ops.weights)
+            rows.append(row)
+            defects.append(d * ca.DM(row))
             if "L" in fns and self._cost_weights[k] > 0:
                 cost += 0.5 * h * (fns["L"].map(m)(xc, uk, pk, tk) @ ca.DM(ops.weights))
             if "h" in fns:
@@ -314,19 +362,25 @@ class Transcription:
         lbg = [np.zeros(nx * nc)]
         ubg = [np.zeros(nx * nc)]
         self._n_defects = nx * nc
+        #: NLP row scale of each defect (collocation point by column), ``(n_x, n_cp)``
+        self._defect_rows = np.hstack(rows)
+        g_scale = [self._defect_rows.ravel(order="F")]
         if path:
             g.append(ca.vec(ca.horzcat(*path)))
             reps = nc
             lbg.append(np.tile(ocp.bounds["h"][0], reps))
+            g_scale.append(np.ones(lbg[-1].size))
             ubg.append(np.tile(ocp.bounds["h"][1], reps))
         if bounded_u is not None:
             g.append(ca.vec(bounded_u))
             lbg.append(np.tile(ocp.bounds["u"][0] / su, n_mid))
+            g_scale.append(np.ones(lbg[-1].size))
             ubg.append(np.tile(ocp.bounds["u"][1] / su, n_mid))
         if "b" in fns:
             self._boundary_offset = int(sum(np.size(v) for v in lbg))
             g.append(fns["b"](x0, xf, P, t0, tfs))
             lbg.append(ocp.bounds["b"][0])
+            g_scale.append(np.ones(lbg[-1].size))
             ubg.append(ocp.bounds["b"][1])
         w = [ca.vec(xs), ca.vec(us), ps]
         if ocp.free_final_time:
@@ -335,7 +389,9 @@ class Transcription:
         self._lbg, self._ubg = np.concatenate(lbg), np.concatenate(ubg)
         self._lbw, self._ubw = self._variable_bounds()
         nlp = {"x": self._w, "f": ocp.cost_scale * cost, "g": ca.vertcat(*g)}
-        self._hook = _IterationHook(int(self._w.numel()), int(self._lbg.size), 0, ocp.cost_scale, self._lbg, self._ubg)
+        self._hook = _IterationHook(
+            int(self._w.numel()), int(self._lbg.size), 0, ocp.cost_scale, self._lbg, self._ubg, np.concatenate(g_scale)
+        )
         opts = {"ipopt": ipopt_opts, "print_time": False, "iteration_callback": self._hook}
         self.solver = ca.nlpsol("pseudospectral", "ipopt", nlp, opts)
         self.n_variables = int(self._w.numel())
@@ -356,7 +412,7 @@ class Transcription:
     def _variable_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         ocp, mesh = self.ocp, self.mesh
         ns, nc = mesh.n_state_points, self.controls.n_params(mesh)
-        sx, su, sp = (ocp.scales[k] for k in ("x", "u", "p"))
+        sx, su, sp = (self.scales[k] for k in ("x", "u", "p"))
         xl = np.tile((ocp.bounds["x"][0] / sx)[:, None], (1, ns))
         xu = np.tile((ocp.bounds["x"][1] / sx)[:, None], (1, ns))
         xl[:, 0] = np.maximum(xl[:, 0], ocp.bounds["x0"][0] / sx)
@@ -378,10 +434,10 @@ class Transcription:
         tf = ocp.tf if not ocp.free_final_time else (guess.tf if guess.tf is not None else ocp.tf_bounds[1])
         ts = ocp.t0 + mesh.state_points() * (tf - ocp.t0)
         tc = ocp.t0 + self.controls.guess_points(mesh) * (tf - ocp.t0)
-        x = np.asarray(guess.x(ts), dtype=float).reshape(ocp.n_x, -1) / ocp.scales["x"][:, None]
-        u = np.asarray(guess.u(tc), dtype=float).reshape(ocp.n_u, -1) / ocp.scales["u"][:, None]
+        x = np.asarray(guess.x(ts), dtype=float).reshape(ocp.n_x, -1) / self.scales["x"][:, None]
+        u = np.asarray(guess.u(tc), dtype=float).reshape(ocp.n_u, -1) / self.scales["u"][:, None]
         p = np.zeros(ocp.n_p) if guess.p is None else np.asarray(guess.p, dtype=float)
-        parts = [x.ravel(order="F"), u.ravel(order="F"), p / ocp.scales["p"]]
+        parts = [x.ravel(order="F"), u.ravel(order="F"), p / self.scales["p"]]
         if ocp.free_final_time:
             parts.append([tf])
         w0 = np.concatenate(parts)
@@ -393,21 +449,23 @@ class Transcription:
         ocp, mesh = self.ocp, self.mesh
         ns, nc = mesh.n_state_points, self.controls.n_params(mesh)
         nx, nu = ocp.n_x, ocp.n_u
-        x = w[: nx * ns].reshape((nx, ns), order="F") * ocp.scales["x"][:, None]
+        x = w[: nx * ns].reshape((nx, ns), order="F") * self.scales["x"][:, None]
         off = nx * ns
-        u = w[off : off + nu * nc].reshape((nu, nc), order="F") * ocp.scales["u"][:, None]
+        u = w[off : off + nu * nc].reshape((nu, nc), order="F") * self.scales["u"][:, None]
         off += nu * nc
-        p = w[off : off + ocp.n_p] * ocp.scales["p"]
+        p = w[off : off + ocp.n_p] * self.scales["p"]
         tf = float(w[-1]) if ocp.free_final_time else float(ocp.tf)
         # C-contiguous, as a solution rebuilt from saved tables is: a matrix product of a strided
         # array may round differently in the last bit, and a flown trajectory amplifies that
         return np.ascontiguousarray(x), np.ascontiguousarray(u), p, tf
 
     def costates(self, lam_g: np.ndarray) -> np.ndarray:
-        """Covector mapping ``lambda = -nu / w`` at the collocation points, shape ``(n_x, n_cp)``."""
+        """Covector mapping ``lambda = -nu / w`` at the collocation points, shape ``(n_x, n_cp)``
+        (``nu``: the multipliers of the unscaled defects ``D X - (h/2) f``, i.e. the NLP's
+        multipliers times each row's scale, over the cost scale)."""
         ocp, mesh = self.ocp, self.mesh
         nu_defect = lam_g[: self._n_defects].reshape((ocp.n_x, -1), order="F")
-        nu_defect = nu_defect / (ocp.cost_scale * ocp.scales["x"][:, None])
+        nu_defect = nu_defect * self._defect_rows / ocp.cost_scale
         weights = np.concatenate([mesh.ops(k).weights for k in range(mesh.intervals)])
         return -nu_defect / weights[None, :]
 
@@ -418,7 +476,7 @@ class Transcription:
         boundary constraints, ``lam_x0``: of the bounds on the initial state). An independent
         adjoint of the flown trajectory must reproduce it as ``lambda(t0)``."""
         ocp = self.ocp
-        sx = ocp.scales["x"]
+        sx = self.scales["x"]
         lam_x0 = sol.raw["lam_x"][: ocp.n_x] / sx
         total = lam_x0.copy()
         if "b" in ocp.functions:
@@ -438,7 +496,7 @@ class Transcription:
         ocp, mesh = self.ocp, self.mesh
         off, npu = ocp.n_x * mesh.n_state_points, self.controls.n_params(mesh)
         lam = lam_x[off : off + ocp.n_u * npu].reshape((ocp.n_u, npu), order="F")
-        return -lam / (ocp.cost_scale * ocp.scales["u"][:, None])
+        return -lam / (ocp.cost_scale * self.scales["u"][:, None])
 
     # ------------------------------------------------------------------ solve
     def _control_bounds(self, bounds: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -446,7 +504,7 @@ class Transcription:
         ocp, mesh = self.ocp, self.mesh
         lbw, ubw = self._lbw.copy(), self._ubw.copy()
         off, npu = ocp.n_x * mesh.n_state_points, self.controls.n_params(mesh)
-        su = ocp.scales["u"]
+        su = self.scales["u"]
         lo, hi = (np.broadcast_to(np.asarray(b, dtype=float), (ocp.n_u,)) for b in bounds)
         if np.any(lo > hi):
             raise ValueError(f"control bounds: lower above upper ({lo}, {hi})")
@@ -509,6 +567,16 @@ def solve_ocp(
     ipopt: Optional[dict] = None,
     control_midpoints: bool = False,
     controls: ControlGrid | str = "polynomial",
+    scaling: Optional[str] = None,
 ) -> OCPSolution:
     """Build the transcription of ``ocp`` on ``mesh`` and solve it from ``guess``."""
-    return Transcription(ocp, mesh, ipopt, control_midpoints, controls=controls).solve(guess)
+    return Transcription(ocp, mesh, ipopt, control_midpoints, controls=controls, scaling=scaling).solve(guess)
+
+
+def control_scales(ocp: OptimalControlProblem) -> np.ndarray:
+    """Control scales derived from the bounds: ``max(|u_lb|, |u_ub|)`` for each control bounded on
+    both sides (its NLP variable then lies in ``[-1, 1]``), the problem's ``u_scale`` otherwise."""
+    lo, hi = ocp.bounds["u"]
+    span = np.maximum(np.abs(lo), np.abs(hi))
+    derived = np.isfinite(lo) & np.isfinite(hi) & (span > 0)
+    return np.where(derived, span, ocp.scales["u"])
