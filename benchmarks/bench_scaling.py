@@ -37,13 +37,13 @@ from pathlib import Path
 
 from common import machine, table
 
-from tetheropt.tether.guess import fixed_length_guess
 from tetheropt.ocp.mesh import Mesh
 from tetheropt.ocp.problem import SCALINGS
+from tetheropt.ocp.transcription import Transcription
+from tetheropt.tether.guess import fixed_length_guess
 from tetheropt.tether.rendezvous import build_problem
 from tetheropt.tether.scenario import load_scenario
 from tetheropt.workflows.solve import ipopt_options
-from tetheropt.ocp.transcription import Transcription
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_FIGURE = ROOT / "docs" / "figures" / "performance" / "scaling.png"

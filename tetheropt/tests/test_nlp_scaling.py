@@ -33,6 +33,19 @@ def tether(sc, scaling, mesh=None):
     return problem, tr, sol
 
 
+def before_and_after(sc):
+    """(solution, verification) under ``problem`` and under ``derived``; both converged, the
+    cost after no higher than 1e-6 relative above the cost before."""
+    out = []
+    for scaling in ("problem", "derived"):
+        problem, tr, sol = tether(sc, scaling)
+        out.append((sol, assemble_result(problem, sol, tr).summary["verification"]))
+    (b, _), (a, _) = out
+    assert b.return_status == a.return_status == "Solve_Succeeded"
+    assert a.cost <= b.cost * (1 + 1e-6) and a.cost == pytest.approx(b.cost, rel=1e-6)
+    return out
+
+
 def test_scalings_are_named_and_checked():
     assert SCALINGS == ("weights", "derived", "problem")
     prob = get_problem("lq")
@@ -90,14 +103,7 @@ def test_default_am_solve_same_cost_and_verdict_with_fewer_iterations():
     """``tetheropt solve --capture am`` before (``problem``) and after (``derived``, the tether's):
     measured 48 -> 39 iterations, cost 1.14500578e-3 -> 1.14500571e-3 km^2 rad, both VERIFIED
     within 0.000518 m."""
-    sc = Scenario(capture="am")
-    results = {}
-    for scaling in ("problem", "derived"):
-        problem, tr, sol = tether(sc, scaling)
-        results[scaling] = (sol, assemble_result(problem, sol, tr).summary["verification"])
-    (b, vb), (a, va) = results["problem"], results["derived"]
-    assert b.return_status == a.return_status == "Solve_Succeeded"
-    assert a.cost <= b.cost * (1 + 1e-6) and a.cost == pytest.approx(b.cost, rel=1e-6)
+    (b, vb), (a, va) = before_and_after(Scenario(capture="am"))
     assert vb["verified"] and va["verified"]
     assert va["max_distance_diff_m"] == pytest.approx(vb["max_distance_diff_m"], abs=1e-4)
     assert a.iterations < b.iterations
@@ -120,14 +126,7 @@ def test_note_replica_same_cost_and_verdict_with_fewer_iterations():
     """``tetheropt solve note-replica`` (1 x LGL 50, polynomial tensions): measured 134 -> 38
     iterations, cost 1.15690796e-3 -> 1.15690789e-3 km^2 rad, both NOT VERIFIED (the polynomial
     tensions leave their bounds between nodes; the unclipped diagnostic reproduces the history)."""
-    sc = load_scenario("note-replica")
-    results = {}
-    for scaling in ("problem", "derived"):
-        problem, tr, sol = tether(sc, scaling)
-        results[scaling] = (sol, assemble_result(problem, sol, tr).summary["verification"])
-    (b, vb), (a, va) = results["problem"], results["derived"]
-    assert b.return_status == a.return_status == "Solve_Succeeded"
-    assert a.cost <= b.cost * (1 + 1e-6) and a.cost == pytest.approx(b.cost, rel=1e-6)
+    (b, vb), (a, va) = before_and_after(load_scenario("note-replica"))
     assert vb["verified"] == va["verified"] is False
     assert va["max_distance_diff_m"] == pytest.approx(vb["max_distance_diff_m"], rel=1e-3)
     assert a.iterations < b.iterations / 2

@@ -275,7 +275,7 @@ class Transcription:
         control_midpoints: bool = False,
         symbolic: str = "auto",
         controls: ControlGrid | str = "polynomial",
-        scaling: Optional[str] = None,
+        scaling: str | None = None,
     ) -> None:
         """``scaling``: one of :data:`SCALINGS` (see the module docstring), default the problem's
         ``scaling``.
@@ -567,7 +567,7 @@ def solve_ocp(
     ipopt: Optional[dict] = None,
     control_midpoints: bool = False,
     controls: ControlGrid | str = "polynomial",
-    scaling: Optional[str] = None,
+    scaling: str | None = None,
 ) -> OCPSolution:
     """Build the transcription of ``ocp`` on ``mesh`` and solve it from ``guess``."""
     return Transcription(ocp, mesh, ipopt, control_midpoints, controls=controls, scaling=scaling).solve(guess)
