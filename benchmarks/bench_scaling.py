@@ -212,9 +212,10 @@ def figure(rows: list[dict], path: Path) -> None:
         ax.grid(True, which="both", alpha=0.3)
     ax_t.legend(fontsize=8)
     degrees = sorted({int(r["mesh"].split("x")[-1]) for r in rows if r["tool"] == "tetheropt"})
+    scalings = sorted({r["scaling"] for r in rows if r["tool"] == "tetheropt" and r.get("scaling")})
     fig.suptitle("Note scenario, AM capture, default guess; multi-interval meshes K x N, N = "
-                 + ", ".join(map(str, degrees)) + "; x = IPOPT did not converge (iteration or wall-time cap)",
-                 fontsize=9)
+                 + ", ".join(map(str, degrees)) + (f"; tetheropt NLP scaling {', '.join(scalings)}" if scalings else "")
+                 + "; x = IPOPT did not converge (iteration or wall-time cap)", fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.png")
