@@ -12,7 +12,8 @@ verdict of the independent propagation (tensions flown as commanded, clipped).
 
 Cases: ``classic`` (every problem of :mod:`tetheropt.ocp.examples`; value = its reported
 quantity), ``am`` (the default flyable solve, ``tetheropt solve --capture am``), ``replica``
-(the note replica, 1 x LGL 50 polynomial tensions), ``lgr`` (the note's scenario, polynomial
+(the note replica, 1 x LGL 50 polynomial tensions), ``tip`` (``--capture tip``, ~2 min),
+``tip-reduced`` (30 s commands, acceptable_tol 1e-3: the reduced case of the tests), ``lgr`` (the note's scenario, polynomial
 tensions, LGR ``K x 10`` meshes of ``--lgr-nodes`` state nodes, from the fixed-length guess).
 Times are wall seconds of this run (the machine's load moves them; iterations and costs are
 deterministic).
@@ -69,7 +70,8 @@ def tether(case: str, sc: Scenario, scaling: str, mesh: Mesh | None = None, veri
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scalings", nargs="+", default=["problem", "weights", "derived"])
-    ap.add_argument("--cases", nargs="+", default=["classic", "am", "replica"], choices=["classic", "am", "replica", "lgr"])
+    ap.add_argument("--cases", nargs="+", default=["classic", "am", "replica", "tip-reduced"],
+                    choices=["classic", "am", "replica", "tip", "tip-reduced", "lgr"])
     ap.add_argument("--lgr-nodes", nargs="+", type=int, default=[51, 101, 201, 501])
     args = ap.parse_args()
     print(machine())
@@ -80,6 +82,12 @@ def main() -> None:
         jobs.append(("am", lambda s: tether("am (default)", Scenario(capture="am"), s)))
     if "replica" in args.cases:
         jobs.append(("replica", lambda s: tether("note-replica", load_scenario("note-replica"), s)))
+    if "tip" in args.cases:
+        jobs.append(("tip", lambda s: tether("tip (default)", Scenario(capture="tip"), s)))
+    if "tip-reduced" in args.cases:  # test_solve's reduced tip case
+        tip = Scenario().updated({"control.period_s": 30.0, "tether.capture": "tip", "solver.acceptable_tol": 1e-3,
+                                  "solver.acceptable_obj_change_tol": 1e-5})
+        jobs.append(("tip-reduced", lambda s: tether("tip, 30 s commands", tip, s)))
     if "lgr" in args.cases:
         note = load_scenario(None).updated({"tether.capture": "am", "control.representation": "polynomial"})
         for n in args.lgr_nodes:

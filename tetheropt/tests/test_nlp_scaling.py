@@ -34,15 +34,16 @@ def tether(sc, scaling, mesh=None):
 
 
 def before_and_after(sc):
-    """(solution, verification) under ``problem`` and under ``derived``; both converged, the
-    cost after no higher than 1e-6 relative above the cost before."""
+    """(solution, verification) under ``problem``, the default (``weights``) and ``derived``; all
+    converged, the cost after no higher than 1e-6 relative above the cost before."""
     out = []
-    for scaling in ("problem", "derived"):
+    for scaling in ("problem", None, "derived"):
         problem, tr, sol = tether(sc, scaling)
         out.append((sol, assemble_result(problem, sol, tr).summary["verification"]))
-    (b, _), (a, _) = out
-    assert b.return_status == a.return_status == "Solve_Succeeded"
-    assert a.cost <= b.cost * (1 + 1e-6) and a.cost == pytest.approx(b.cost, rel=1e-6)
+    b = out[0][0]
+    for a, _ in out[1:]:
+        assert b.return_status == a.return_status == "Solve_Succeeded"
+        assert a.cost <= b.cost * (1 + 1e-6) and a.cost == pytest.approx(b.cost, rel=1e-6)
     return out
 
 
@@ -55,7 +56,7 @@ def test_scalings_are_named_and_checked():
         OptimalControlProblem(n_x=1, n_u=1, dynamics=lambda x, u, p, t: u, running_cost=lambda x, u, p, t: u**2,
                               tf=1.0, scaling="none")
     assert Transcription(prob.ocp, prob.mesh).scaling == "weights"  # the default of a problem
-    assert build_problem(Scenario()).ocp.scaling == "derived"  # the tether's, by measurement
+    assert build_problem(Scenario()).ocp.scaling == "weights"  # the tether's too ('derived' loses the tip)
 
 
 def test_control_scales_come_from_two_finite_bounds_only():
@@ -100,33 +101,55 @@ def test_goddard_under_derived_control_scales_reaches_another_local_optimum():
 
 
 def test_default_am_solve_same_cost_and_verdict_with_fewer_iterations():
-    """``tetheropt solve --capture am`` before (``problem``) and after (``derived``, the tether's):
-    measured 48 -> 39 iterations, cost 1.14500578e-3 -> 1.14500571e-3 km^2 rad, both VERIFIED
-    within 0.000518 m."""
-    (b, vb), (a, va) = before_and_after(Scenario(capture="am"))
-    assert vb["verified"] and va["verified"]
-    assert va["max_distance_diff_m"] == pytest.approx(vb["max_distance_diff_m"], abs=1e-4)
-    assert a.iterations < b.iterations
+    """``tetheropt solve --capture am`` before (``problem``), with the default (``weights``) and
+    with ``derived``: measured 48 -> 44 -> 39 iterations, cost 1.14500578e-3 -> 1.14500578e-3 ->
+    1.14500571e-3 km^2 rad, all VERIFIED within 0.000518 m."""
+    (b, vb), *after = before_and_after(Scenario(capture="am"))
+    assert vb["verified"]
+    for a, va in after:
+        assert va["verified"] and va["max_distance_diff_m"] == pytest.approx(vb["max_distance_diff_m"], abs=1e-4)
+        assert a.iterations < b.iterations
 
 
 def test_multi_interval_lgr_converges_in_a_few_dozen_iterations():
     """Reduced version of the scaling benchmark: LGR 10 x 10 (101 nodes), polynomial tensions,
-    the fixed-length guess, the tether's scaling."""
+    the fixed-length guess, the default scaling (measured: 80 iterations; ``problem`` 57,
+    ``derived`` 53; same cost)."""
     sc = load_scenario(None).updated({"tether.capture": "am", "control.representation": "polynomial"})
     mesh = Mesh.uniform(10, 10, "lgr")
     _, tr, sol = tether(sc, None, mesh)
     _, _, before = tether(sc, "problem", mesh)
-    assert tr.scaling == "derived" and sol.return_status == "Solve_Succeeded"
-    assert sol.iterations <= 80
+    assert tr.scaling == "weights" and sol.return_status == "Solve_Succeeded"
+    assert sol.iterations <= 100
     assert sol.cost == pytest.approx(before.cost, rel=1e-6)
 
 
 @pytest.mark.slow
 def test_note_replica_same_cost_and_verdict_with_fewer_iterations():
-    """``tetheropt solve note-replica`` (1 x LGL 50, polynomial tensions): measured 134 -> 38
-    iterations, cost 1.15690796e-3 -> 1.15690789e-3 km^2 rad, both NOT VERIFIED (the polynomial
-    tensions leave their bounds between nodes; the unclipped diagnostic reproduces the history)."""
-    (b, vb), (a, va) = before_and_after(load_scenario("note-replica"))
-    assert vb["verified"] == va["verified"] is False
-    assert va["max_distance_diff_m"] == pytest.approx(vb["max_distance_diff_m"], rel=1e-3)
-    assert a.iterations < b.iterations / 2
+    """``tetheropt solve note-replica`` (1 x LGL 50, polynomial tensions): measured 134 -> 80
+    (``weights``) -> 38 (``derived``) iterations, cost 1.15690796e-3 -> 1.15690796e-3 ->
+    1.15690789e-3 km^2 rad, all NOT VERIFIED (the polynomial tensions leave their bounds between
+    nodes; the unclipped diagnostic reproduces the history)."""
+    (b, vb), *after = before_and_after(load_scenario("note-replica"))
+    assert vb["verified"] is False
+    for a, va in after:
+        assert va["verified"] is False
+        assert va["max_distance_diff_m"] == pytest.approx(vb["max_distance_diff_m"], rel=1e-3)
+        assert a.iterations < 0.7 * b.iterations
+
+
+def test_derived_control_scales_lose_the_reduced_tip_verdict():
+    """Why the tether keeps ``weights``: the tip capture on 30 s commands (the reduced case of
+    test_solve) under ``derived`` converges to a cheaper collocated answer that does not fly
+    (measured: 306 iterations, 0.040577 km^2 rad, flown mismatch 171 m), while ``problem`` and
+    ``weights`` stop at the acceptable level, VERIFIED (0.064 m and 0.058 m, 0.0420262 and
+    0.0420264 km^2 rad)."""
+    sc = Scenario().updated({"control.period_s": 30.0, "tether.capture": "tip", "solver.acceptable_tol": 1e-3,
+                             "solver.acceptable_obj_change_tol": 1e-5})
+    verdicts = {}
+    for scaling in (None, "derived"):
+        problem, tr, sol = tether(sc, scaling)
+        verdicts[tr.scaling] = (sol, assemble_result(problem, sol, tr).summary["verification"])
+    (w, vw), (d, vd) = verdicts["weights"], verdicts["derived"]
+    assert w.return_status in ("Solve_Succeeded", "Solved_To_Acceptable_Level") and vw["verified"]
+    assert d.success and not vd["verified"] and vd["max_distance_diff_m"] > 10 and d.cost < w.cost

@@ -17,7 +17,7 @@ traced once into :class:`casadi.Function` objects, which the transcription evalu
 nodes and the verification evaluates numerically. Scales (``x_scale``, ``u_scale``, ``p_scale``,
 ``cost_scale``) only change the NLP's internal variables, never the problem; ``scaling`` names
 how a transcription scales the NLP by default (``"weights"``, ``"derived"``, ``"problem"``: see
-:mod:`tetheropt.ocp.transcription`), chosen per problem by measurement.
+:mod:`tetheropt.ocp.transcription`), ``"weights"`` unless a measurement on the problem says otherwise.
 """
 
 from __future__ import annotations

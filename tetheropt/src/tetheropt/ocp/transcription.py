@@ -38,15 +38,18 @@ iterations, can differ:
 * ``"problem"``: the problem's scales only, defect rows divided by the state scale (the
   transcription before issue 12 item 4).
 
-Measured (IPOPT iterations from the same guess, ``problem -> weights -> derived``): on the tether
-rendezvous (tensions bounded 0.005..1000 nondimensional, hand scale 10), LGR ``K x 10`` meshes of
-51 to 2001 nodes 57-97 -> 45-80 (to 501 nodes) -> 41-61, all converged with ``derived``, no
-growth with the mesh; 1 x LGL 50 134 -> 38 (``derived``), same cost; the tether problem
-therefore declares ``scaling="derived"``. On the classic suite ``weights`` reaches the same
-optima as ``problem`` (equal to 1e-12 relative or better); ``derived`` takes Goddard's rocket
-(thrust bounded 0..193, hand scale 100) to another local optimum 7.9e-6 lower in final altitude,
-which is why it is not the default. States scaled from their bounds made the tether worse, so
-no scaling derives state scales. The README's performance section has the full measurement.
+Measured (IPOPT iterations from the same guess, ``problem -> weights -> derived``; the README's
+performance section has the tables): the tether's flyable AM default 48 -> 44 -> 39, the note
+replica (1 x LGL 50) 134 -> 80 -> 38, same costs (to 6e-8) and verdicts; LGR ``K x 10`` meshes of
+51 to 2001 nodes (polynomial tensions) converge under all three, ``derived`` in 43-54
+iterations without growth. But ``derived`` loses the tip capture: its default hits 3000
+iterations (not verified; ``weights``: 2214 iterations, VERIFIED; ``problem``: 2865, not
+verified), and a reduced tip case (30 s commands) converges to a cheaper collocated answer that
+does not fly (171 m; ``problem`` and ``weights``: 0.06 m, verified); and it takes Goddard's
+rocket (thrust bounds 0..193, hand scale 100) to another local optimum 7.9e-6 lower in final
+altitude. On the classic suite ``weights`` reaches the same optima as ``problem`` (equal to
+1.5e-13 relative or better). So ``weights`` is the default and ``derived`` an option. States
+scaled from their bounds made the tether worse, so no scaling derives state scales.
 """
 
 from __future__ import annotations

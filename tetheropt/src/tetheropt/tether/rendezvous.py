@@ -37,9 +37,9 @@ from .geometry import node_hill_expr, payload_hill_expr
 from .model import ChainModel, mass_ratios
 from .scenario import Scenario
 
-#: the problem's own scale of the tension controls (u_nlp = u / U_SCALE): used by the multiple-
-#: shooting NLP and by ``scaling="problem"``; the collocation NLP scales the tensions by their
-#: bounds (``scaling="derived"``, chosen by measurement: see tetheropt.ocp.transcription)
+#: internal scaling of the tension controls (u_nlp = u / U_SCALE); keeps the NLP well scaled.
+#: ``Transcription(scaling="derived")`` replaces it by the bound (200): fewer iterations on the AM
+#: capture, but the tip capture loses its verdict (measured; see tetheropt.ocp.transcription)
 U_SCALE = 10.0
 
 #: objective scaling: the squared distance in L^2 is ~1e-7..1e-4 at the optimum; IPOPT's
@@ -148,7 +148,6 @@ def build_problem(sc: Scenario, mesh: Mesh | None = None) -> RendezvousProblem:
         p_ub=p_hi,
         u_scale=[U_SCALE] * n,
         cost_scale=COST_SCALE,
-        scaling="derived",
         cost_window=sc.cost_window,
         state_names=state_names(n),
         control_names=[f"u{j}" for j in range(1, n + 1)],
