@@ -151,17 +151,16 @@ def median_row(runs: list[dict]) -> dict:
 def ratios(rows: list[dict]) -> list[dict]:
     """Dymos over tetheropt per node count, for each scheme pair present in ``rows``."""
     out = []
-    by = {(r["tool"], r["scheme"], r["nodes"]): r for r in rows}
-    for (tool, scheme, nodes), r in sorted(by.items(), key=lambda kv: (kv[0][2], kv[0][1])):
-        if tool != "tetheropt":
-            continue
-        d = by.get(("Dymos", PEER[scheme], nodes))
+    peers = {(r["scheme"], r["nodes"]): r for r in rows if r["tool"] == "Dymos"}
+    for r in sorted((r for r in rows if r["tool"] == "tetheropt"), key=lambda r: (r["nodes"], r["scheme"])):
+        nodes = r["nodes"]
+        d = peers.get((PEER[r["scheme"]], nodes))
         if d is None:
             continue
         both = d["status"] in CONVERGED and r["status"] in CONVERGED
         out.append({
             "nodes": nodes,
-            "pair": f"{d['mesh']} / {r['mesh']}",
+            "pair": f"{d['mesh']} / {r['mesh']}" + (f" ({r['scaling']})" if r.get("scaling") else ""),
             "total_ratio": d["total_s"] / r["total_s"],
             "solve_ratio": d["solve_s"] / r["solve_s"],
             "iter_ratio": d["ms_per_iteration"] / r["ms_per_iteration"],
@@ -181,14 +180,14 @@ def figure(rows: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, (ax_t, ax_i) = plt.subplots(1, 2, figsize=(11, 4.2))
-    styles = {
-        ("tetheropt", "lgl"): ("tetheropt LGL", "C0", "o-"),
-        ("tetheropt", "lgr"): ("tetheropt LGR", "C1", "s-"),
-        ("Dymos", "radau"): ("Dymos Radau + IPOPT", "C2", "^--"),
-        ("Dymos", "gauss-lobatto"): ("Dymos Gauss-Lobatto + IPOPT", "C3", "v--"),
-    }
-    for key, (label, color, fmt) in styles.items():
-        sel = sorted((r for r in rows if (r["tool"], r["scheme"]) == key), key=lambda r: r["nodes"])
+    groups = sorted({(r["tool"], r["scheme"], r.get("scaling")) for r in rows}, key=lambda g: (g[0] != "tetheropt", g))
+    marks = {"lgl": "o-", "lgr": "s-", "radau": "^--", "gauss-lobatto": "v--"}
+    for i, key in enumerate(groups):
+        tool, scheme, scaling = key
+        name = {"lgl": "LGL", "lgr": "LGR", "radau": "Radau", "gauss-lobatto": "Gauss-Lobatto"}[scheme]
+        label = f"tetheropt {name}" + (f" ({scaling})" if scaling else "") if tool == "tetheropt" else f"Dymos {name} + IPOPT"
+        color, fmt = f"C{i}", marks[scheme]
+        sel = sorted((r for r in rows if (r["tool"], r["scheme"], r.get("scaling")) == key), key=lambda r: r["nodes"])
         if not sel:
             continue
         n = [r["nodes"] for r in sel]
@@ -212,10 +211,9 @@ def figure(rows: list[dict], path: Path) -> None:
         ax.grid(True, which="both", alpha=0.3)
     ax_t.legend(fontsize=8)
     degrees = sorted({int(r["mesh"].split("x")[-1]) for r in rows if r["tool"] == "tetheropt"})
-    scalings = sorted({r["scaling"] for r in rows if r["tool"] == "tetheropt" and r.get("scaling")})
-    fig.suptitle("Note scenario, AM capture, default guess; multi-interval meshes K x N, N = "
-                 + ", ".join(map(str, degrees)) + (f"; tetheropt NLP scaling {', '.join(scalings)}" if scalings else "")
-                 + "; x = IPOPT did not converge (iteration or wall-time cap)", fontsize=9)
+    fig.suptitle("Note scenario, AM capture, default guess; K x N meshes, N = " + ", ".join(map(str, degrees))
+                 + "; (scaling) = tetheropt's NLP scaling; x = IPOPT did not converge (iteration or wall-time cap)",
+                 fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.png")
@@ -282,13 +280,14 @@ def main(argv=None) -> int:
 
 
 def load_rows(paths: list[Path]) -> list[dict]:
-    """Rows saved with ``--jsonl``; a later row replaces an earlier one of the same tool, scheme and nodes."""
+    """Rows saved with ``--jsonl``; a later row replaces an earlier one of the same tool, scheme,
+    NLP scaling and nodes."""
     rows: dict[tuple, dict] = {}
     for path in paths:
         for line in Path(path).read_text().splitlines():
             if line.strip():
                 r = json.loads(line)
-                rows[(r["tool"], r["scheme"], r["nodes"])] = r
+                rows[(r["tool"], r["scheme"], r.get("scaling"), r["nodes"])] = r
     return sorted(rows.values(), key=lambda r: (r["nodes"], r["tool"] != "tetheropt", r["scheme"]))
 
 
@@ -298,7 +297,8 @@ def report(rows: list[dict], fig: Path, note: str) -> int:
     print(table(rows, COLUMNS))
     rat = ratios(rows)
     if rat:
-        print("\n# Dymos / tetheropt, same nodes, same run")
+        same = "same run" if not note.startswith("saved rows") else "rows from the saved files: a pair may span two runs"
+        print(f"\n# Dymos / tetheropt, same nodes, {same}")
         print(table(rat, RATIO_COLUMNS))
     if str(fig) != "-":
         figure(rows, fig)
