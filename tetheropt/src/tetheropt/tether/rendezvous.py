@@ -37,7 +37,9 @@ from .geometry import node_hill_expr, payload_hill_expr
 from .model import ChainModel, mass_ratios
 from .scenario import Scenario
 
-#: internal scaling of the tension controls (u_nlp = u / U_SCALE); keeps the NLP well scaled
+#: internal scaling of the tension controls (u_nlp = u / U_SCALE); keeps the NLP well scaled.
+#: ``Transcription(scaling="derived")`` replaces it by the bound (200): fewer iterations on the AM
+#: capture, but the tip capture loses its verdict (measured; see tetheropt.ocp.transcription)
 U_SCALE = 10.0
 
 #: objective scaling: the squared distance in L^2 is ~1e-7..1e-4 at the optimum; IPOPT's
