@@ -141,6 +141,7 @@ OPTION_KEYS = {
     "intervals": ("--intervals", "mesh.intervals"),
     "scheme": ("--scheme", "mesh.scheme"),
     "tensions": ("--tensions", "control.representation"),
+    "verify_method": ("--verify-method", "verify.method"),
 }
 
 
@@ -214,6 +215,8 @@ def add_scenario_args(p: argparse.ArgumentParser, mesh: bool = True) -> None:
             choices=("constant", "linear", "polynomial"),
             help="how the tensions are represented and commanded (overrides control.representation)",
         )
+    p.add_argument("--verify-method", choices=("cvodes", "dop853"),
+                   help="integrator of the independent propagation and the flown adjoint (overrides verify.method)")
     p.add_argument("--out", help="output folder (default: results/<name>-<command>-<capture>)")
     p.add_argument("--force", action="store_true",
                    help="replace an existing output folder, if it is a tetheropt result folder")

@@ -136,6 +136,39 @@ class FlownCostates:
     gradient: Optional[np.ndarray]
 
 
+def final_costate(ocp: OptimalControlProblem, sol: OCPSolution, xf: np.ndarray) -> np.ndarray:
+    """``lambda(tf) = dE/dx(tf)`` at the final state ``xf`` (zero without an end cost): the final
+    condition of the adjoint when the final state is free."""
+    if "E" not in ocp.functions:
+        return np.zeros(ocp.n_x)
+    xs = ca.SX.sym("xf", ocp.n_x)
+    p = np.asarray(sol.p, dtype=float)
+    e_x = ca.Function("dE_dxf", [xs], [ca.gradient(ocp.functions["E"](ca.DM(sol.x[:, 0]), xs, p, sol.t0, sol.tf), xs)])
+    return np.asarray(e_x(np.asarray(xf, dtype=float))).ravel()
+
+
+def control_windows(sol: OCPSolution) -> list[tuple[int, float, float]]:
+    """Per mesh interval ``k``: ``(c, t_a, t_b)``, the index and the times of the control interval
+    holding it (the mesh interval itself for polynomial controls); the hat functions of the
+    gradient are normalised on ``[t_a, t_b]``."""
+    mesh, grid = sol.mesh, sol.controls
+    if grid.kind == "polynomial":
+        return [(k, *sol.interval_times(k)) for k in range(mesh.intervals)]
+    which, cb = grid.interval_of_mesh(mesh), np.asarray(grid.breaks)
+    return [(int(c), float(sol.times(cb[c])), float(sol.times(cb[c + 1]))) for c in which]
+
+
+def add_gradient(gradient: np.ndarray, kind: str, c: int, g_left: np.ndarray, g_right: np.ndarray) -> None:
+    """Add one mesh interval's ``int sigma (1 - r) dt`` (``g_left``) and ``int sigma r dt``
+    (``g_right``) to the gradient with respect to the control values of control interval ``c``
+    (``constant``: both to value ``c``; ``linear``: to the values at its two ends)."""
+    if kind == "constant":
+        gradient[:, c] += g_left + g_right
+    else:
+        gradient[:, c] += g_left
+        gradient[:, c + 1] += g_right
+
+
 def flown_costates(
     ocp: OptimalControlProblem,
     sol: OCPSolution,
@@ -162,14 +195,9 @@ def flown_costates(
     fn = _packed(adjoint_function(ocp))
     mesh, grid = sol.mesh, sol.controls
     p = np.asarray(sol.p, dtype=float)
-    lam = np.zeros(nx)
-    if "E" in ocp.functions:
-        xf = ca.SX.sym("xf", nx)
-        e_x = ca.Function("dE_dxf", [xf], [ca.gradient(ocp.functions["E"](ca.DM(sol.x[:, 0]), xf, p, sol.t0, sol.tf), xf)])
-        lam = np.asarray(e_x(state(sol.tf, mesh.intervals - 1))).ravel()
+    lam = final_costate(ocp, sol, state(sol.tf, mesh.intervals - 1))
     bounded = grid.kind != "polynomial"
-    which = grid.interval_of_mesh(mesh) if bounded else np.arange(mesh.intervals)
-    cb = np.asarray(grid.breaks) if bounded else None
+    windows = control_windows(sol)
     gradient = np.zeros((nu, grid.n_params(mesh))) if bounded else None
     t_eval = np.asarray(t_eval, dtype=float)
     m = t_eval.size
@@ -177,11 +205,7 @@ def flown_costates(
     for k in reversed(range(mesh.intervals)):
         ta, tb = sol.interval_times(k)
         w = ocp.cost_weight(ta, tb)
-        if bounded:
-            c = int(which[k])
-            ca_, cb_ = (float(sol.times(cb[c])), float(sol.times(cb[c + 1])))
-        else:
-            c, ca_, cb_ = k, ta, tb
+        c, ca_, cb_ = windows[k]
 
         def rhs(t: float, z: np.ndarray, k: int = k, w: float = w, ca_: float = ca_, cb_: float = cb_) -> np.ndarray:
             r = (t - ca_) / (cb_ - ca_)
@@ -195,12 +219,7 @@ def flown_costates(
             raise IntegrationError(f"adjoint integration failed on interval {k}: {res.message}")
         lam = res.y[:nx, -1]
         if bounded:
-            gi, gr = res.y[nx : nx + nu, -1], res.y[nx + nu :, -1]
-            if grid.kind == "constant":
-                gradient[:, c] += gi + gr
-            else:
-                gradient[:, c] += gi
-                gradient[:, c + 1] += gr
+            add_gradient(gradient, grid.kind, c, res.y[nx : nx + nu, -1], res.y[nx + nu :, -1])
         last = k == mesh.intervals - 1
         sel = np.flatnonzero((t_eval >= ta) & ((t_eval <= tb) if last else (t_eval < tb)))
         if sel.size:

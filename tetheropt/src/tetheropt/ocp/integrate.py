@@ -24,7 +24,6 @@ from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 #: right-hand-side evaluations per DOP853 step attempt (12 stages; the step budget counts these)
 EVALUATIONS_PER_STEP = 12
@@ -99,6 +98,8 @@ def integrate(
         if not np.all(np.isfinite(dy)):
             raise _Stop("the right-hand side is not finite (NaN or inf in the state or the controls)", t)
         return dy
+
+    from scipy.integrate import solve_ivp  # here, not at import: SciPy's integrate package costs ~0.3 s
 
     try:
         return solve_ivp(

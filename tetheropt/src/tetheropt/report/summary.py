@@ -71,7 +71,8 @@ def summary_table(result: RendezvousResult) -> str:
         f"(while < 40 m: {_fmt_list(col['reel_rate_max_below_40m_m_s'])})",
         f"time at a tension bound (%)       {_fmt_list([100 * v for v in t['fraction_at_bounds']])}",
     ]
-    lines.append("metrics shown as collocated (state polynomial) and propagated (independent DOP853 run)")
+    method = str((result.scenario.get("verify") or {}).get("method", "dop853")).upper()
+    lines.append(f"metrics shown as collocated (state polynomial) and propagated (independent {method} run)")
     return "\n".join(lines)
 
 

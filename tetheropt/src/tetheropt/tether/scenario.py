@@ -71,7 +71,12 @@ scenario). Keys are addressed as ``section.key`` in error messages and in sweeps
                                    (slack tethers, IPOPT creeping for thousands of iterations) after
                                    ~50 iterations; for AM capture it stops early (measured), so the
                                    default does not
-``verify.rtol`` / ``verify.atol``  DOP853 tolerances of the independent propagation
+``verify.method``                  integrator of the independent propagation (and of the flown
+                                   adjoint): ``"cvodes"`` (default: SUNDIALS' CVODES, Adams, through
+                                   CasADi, compiled right-hand side) or ``"dop853"`` (SciPy's DOP853
+                                   calling the model from Python, the reference; same answer within a
+                                   few times the tolerances, ~10x slower)
+``verify.rtol`` / ``verify.atol``  tolerances of the independent propagation
 ``verify.tolerance_m``             largest allowed |propagated - collocated| distance (m)
 =================================  ====================================================================
 
@@ -129,6 +134,8 @@ EARTH_RADIUS_KM = 6378.137
 MIN_ALTITUDE_KM = 100.0
 #: largest ``verify.tolerance_m`` (m): the largest proximity threshold the tool reports
 MAX_TOLERANCE_M = 40.0
+#: integrators of the independent propagation (``verify.method``)
+VERIFY_METHODS = ("cvodes", "dop853")
 #: IPOPT's iteration counter is a C int
 MAX_IPOPT_ITER = 2**31 - 1
 #: size caps: masses, state nodes of a mesh
@@ -188,7 +195,7 @@ SECTIONS: dict[str, tuple[str, ...]] = {
         "max_degree",
     ),
     "solver": ("tol", "max_iter", "acceptable_tol", "acceptable_obj_change_tol"),
-    "verify": ("rtol", "atol", "tolerance_m"),
+    "verify": ("method", "rtol", "atol", "tolerance_m"),
 }
 
 
@@ -237,6 +244,7 @@ class Scenario:
     max_iter: int = 3000
     acceptable_tol: float = 1e-7
     acceptable_obj_change_tol: float = 1e20
+    method: str = "cvodes"
     rtol: float = 1e-11
     atol: float = 1e-12
     tolerance_m: float = 1.0
@@ -606,6 +614,7 @@ def _validate(s: Scenario) -> None:
     )
     need(s.acceptable_tol >= s.tol, "acceptable_tol", f"must be >= solver.tol ({s.tol:g})")
     need(s.acceptable_obj_change_tol > 0, "acceptable_obj_change_tol", "must be positive")
+    need(s.method in VERIFY_METHODS, "method", f"must be one of {', '.join(map(repr, VERIFY_METHODS))}, got {s.method!r}")
     need(s.rtol > 0 and s.atol > 0, "rtol", "tolerances must be positive")
     need(
         0 < s.tolerance_m <= MAX_TOLERANCE_M,

@@ -34,8 +34,10 @@ import casadi as ca
 import numpy as np
 from numpy.polynomial import chebyshev
 
+from ..ocp.costate import FlownCostates, add_gradient, adjoint_function, control_windows, final_costate
 from ..ocp.integrate import DEFAULT_BUDGET, Budget, IntegrationError, integrate
 from ..ocp.mesh import control_support
+from ..ocp.problem import OptimalControlProblem
 from ..ocp.shooting import ShootingSolution
 from ..ocp.transcription import OCPSolution
 from ..tether.model import ChainModel
@@ -44,13 +46,13 @@ from .verify import Propagation
 #: integration methods of :func:`propagate`
 METHODS = ("cvodes", "dop853")
 
-#: normalised output positions closer than this to an interval's end are taken as the end
-TAU_ROUND = 1e-13
-
-#: normalised output positions are rounded to this many digits (a time error of at most
-#: 1e-12 of an interval), so that intervals with the same output pattern share one integrator
-TAU_DIGITS = 12
-
+#: the factor on the scenario's tolerances (``verify.rtol``/``atol``, chosen for DOP853) with
+#: which the pipeline runs CVODES. Measured on the flyable default against a DOP853 reference at
+#: 1e-13: DOP853 at 1e-11/1e-12 is within 1e-14 of it, CVODES at the same numbers only within
+#: 6e-8 (nondimensional state); the flown adjoint, whose running-cost gradient is proportional
+#: to a millimetre distance, needs the state to ~1e-10 to reproduce DOP853's switching
+#: functions (1e-3: relative 7e-5, the agreement fractions identical).
+CVODES_TOLERANCE_FACTOR = 1e-3
 
 @dataclass(frozen=True)
 class PiecewisePolynomial:
@@ -122,11 +124,20 @@ Controlled = Union[ShootingSolution, OCPSolution]
 
 
 def control_schedule(sol: Controlled) -> PiecewisePolynomial:
-    """The controls of a solution exactly as its transcription represents them."""
+    """The controls of a solution exactly as its transcription represents them: a shooting
+    solution's hold, a pseudospectral solution's interval polynomials, or its piecewise-constant
+    / -linear commands (one polynomial of degree 0 / 1 per mesh interval)."""
     if isinstance(sol, ShootingSolution):
         return PiecewisePolynomial.zero_order_hold(sol.t_state, sol.u)
     mesh = sol.mesh
     breaks = sol.times(np.asarray(mesh.breaks))
+    if sol.controls.bounded:  # constant / linear on every mesh interval: from its end values, exactly
+        coeffs = []
+        for k in range(mesh.intervals):
+            u = sol.control_at(np.asarray(sol.interval_times(k)), interval=k)
+            mid, half = 0.5 * (u[:, 0] + u[:, 1]), 0.5 * (u[:, 1] - u[:, 0])
+            coeffs.append(mid[:, None] if sol.controls.kind == "constant" else np.column_stack([mid, half]))
+        return PiecewisePolynomial(breaks, tuple(coeffs))
     points, values = [], []
     for k in range(mesh.intervals):
         pts, _ = control_support(mesh, k)
@@ -145,50 +156,62 @@ def _clenshaw(coeffs: ca.SX, s: ca.SX) -> ca.SX:
     return coeffs[:, 0] + s * b1 - b2
 
 
-@lru_cache(maxsize=256)
-def _interval_integrator(
-    n: int, degree: int, tau: tuple[float, ...], rtol: float, atol: float, clip: bool, max_steps: int
+@lru_cache(maxsize=64)
+def _segment_run(
+    n: int, degree: int, rtol: float, atol: float, clip: bool, max_steps: int, segments: int
 ) -> ca.Function:
-    """``(x0, p) -> (x_end, vec(x at tau))`` for one interval of normalised time ``tau in [0, 1]``;
-    ``p = [h, q (n - 1), vec(coefficients) (n (degree + 1)), lo (n), hi (n)]``."""
+    """``(x0, pars) -> x`` over ``segments`` consecutive segments: ``x[:, i]`` is the state at the
+    end of segment ``i``, which starts from the end of segment ``i - 1``; ``pars[:, i] = [h, t_a,
+    a, b, q (n - 1), vec(coefficients) (n (degree + 1)), lo (n), hi (n)]`` (its length, start,
+    the control interval ``[a, b]`` holding it and that interval's Chebyshev coefficients)."""
     model = ChainModel(n)
     x = ca.SX.sym("x", 4 * n)
-    h, q = ca.SX.sym("h"), ca.SX.sym("q", n - 1)
+    h, ta, a, b = (ca.SX.sym(v) for v in ("h", "ta", "a", "b"))
+    q = ca.SX.sym("q", n - 1)
     c = ca.SX.sym("c", n, degree + 1)
     lo, hi = ca.SX.sym("lo", n), ca.SX.sym("hi", n)
-    tau_s = ca.SX.sym("tau")
-    u = _clenshaw(c, 2.0 * tau_s - 1.0)
+    tau = ca.SX.sym("tau")  # t = t_a + h tau, tau in [0, 1]
+    u = _clenshaw(c, 2.0 * (ta + h * tau - a) / (b - a) - 1.0)
     if clip:
         u = ca.fmin(ca.fmax(u, lo), hi)
-    p = ca.vertcat(h, q, ca.vec(c), lo, hi)
-    dae = {"x": x, "p": p, "t": tau_s, "ode": h * model.rhs(x, u, q)}
-    opts = {
+    p = ca.vertcat(h, ta, a, b, q, ca.vec(c), lo, hi)
+    dae = {"x": x, "p": p, "t": tau, "ode": h * model.rhs(x, u, q)}
+    integ = ca.integrator("chain_segment", "cvodes", dae, 0.0, 1.0, cvodes_options(rtol, atol, max_steps))
+    x0, pm = ca.MX.sym("x0", 4 * n), ca.MX.sym("p", p.numel())
+    one = ca.Function("chain_segment_out", [x0, pm], [integ(x0=x0, p=pm)["xf"]], ["x0", "p"], ["xf"])
+    return one.mapaccum("chain_segments", segments)
+
+
+def cvodes_options(rtol: float, atol: float, max_steps: int) -> dict:
+    """CVODES' options of this module: Adams-Moulton, functional iteration (non-stiff, no
+    Jacobian), the tolerances, at most ``max_steps`` steps per segment."""
+    return {
         "abstol": atol,
         "reltol": rtol,
         "max_num_steps": max_steps,
         "linear_multistep_method": "adams",
         "nonlinear_solver_iteration": "functional",
     }
-    integ = ca.integrator("chain_interval", "cvodes", dae, 0.0, list(tau), opts)
-    x0, pm = ca.MX.sym("x0", 4 * n), ca.MX.sym("p", p.numel())
-    xs = integ(x0=x0, p=pm)["xf"]
-    return ca.Function("chain_interval_out", [x0, pm], [xs[:, -1], ca.vec(xs)], ["x0", "p"], ["xf", "xs"])
 
 
-@lru_cache(maxsize=256)
-def _run(
-    n: int, degree: int, tau: tuple[float, ...], rtol: float, atol: float, clip: bool, max_steps: int, length: int
-) -> ca.Function:
-    """``length`` consecutive intervals of :func:`_interval_integrator` in one call."""
-    one = _interval_integrator(n, degree, tau, rtol, atol, clip, max_steps)
-    return one if length == 1 else one.mapaccum("chain_intervals", length)
+def knot_segments(controls: PiecewisePolynomial, t_eval: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The knots (sorted union of ``t_eval`` and the control breaks) and, per segment between two
+    consecutive knots, the control interval holding it."""
+    knots = np.union1d(np.asarray(t_eval, dtype=float), controls.breaks)
+    return knots, controls.locate(0.5 * (knots[:-1] + knots[1:]))
+
+
+def padded_coefficients(controls: PiecewisePolynomial) -> tuple[int, list[np.ndarray]]:
+    """The largest degree and every interval's coefficients padded with zeros to it (the same
+    polynomials: Clenshaw's recurrence adds exact zeros)."""
+    deg = max(controls.degree(k) for k in range(controls.intervals))
+    return deg, [np.pad(c, ((0, 0), (0, deg - c.shape[1] + 1))) for c in controls.coefficients]
 
 
 def clear_integrator_cache() -> None:
-    """Forget the integrators built so far (they are built once per output pattern and degree;
-    the benchmark clears them to time a first call)."""
-    _run.cache_clear()
-    _interval_integrator.cache_clear()
+    """Forget the integrators built so far (one per chain size, degree, tolerances and number of
+    segments; the benchmark clears them to time a first call)."""
+    _segment_run.cache_clear()
 
 
 def propagate(
@@ -224,53 +247,29 @@ def propagate(
         raise ValueError("t_eval must be sorted and inside the control breaks")
     if method == "dop853":
         return _dop853(model, q, x0, controls, t_eval, rtol, atol, clip, budget)
-    xs = np.full((model.n_x, t_eval.size), np.nan)
     us = controls(t_eval)
     if clip is not None:
         us = np.clip(us, clip[0][:, None], clip[1][:, None])
+    xs = np.full((model.n_x, t_eval.size), np.nan)
     lo = np.full(n, -np.inf) if clip is None else np.asarray(clip[0], dtype=float)
     hi = np.full(n, np.inf) if clip is None else np.asarray(clip[1], dtype=float)
     qv = np.asarray(q, dtype=float).ravel()
-    # per interval: its output points (normalised) and the key of the integrator it needs
-    which = controls.locate(t_eval)
-    plans = []
-    for k in range(controls.intervals):
-        sel = np.flatnonzero(which == k)
-        h = b[k + 1] - b[k]
-        tau = (t_eval[sel] - b[k]) / h
-        at_end = tau >= 1.0 - TAU_ROUND
-        grid = tuple(np.round(np.append(tau[~at_end], 1.0), TAU_DIGITS))
-        plans.append((sel, at_end, grid, controls.degree(k)))
-    x = np.asarray(x0, dtype=float).ravel().copy()
-    k = 0
+    knots, seg_k = knot_segments(controls, t_eval)
+    deg, coeffs = padded_coefficients(controls)
+    pars = np.column_stack(
+        [np.concatenate(([knots[i + 1] - knots[i], knots[i], b[k], b[k + 1]], qv, coeffs[k].ravel(order="F"), lo, hi))
+         for i, k in enumerate(seg_k)]
+    )
+    x0 = np.asarray(x0, dtype=float).ravel()
+    run = _segment_run(n, deg, float(rtol), float(atol), clip is not None, int(budget.max_steps), knots.size - 1)
     try:
-        while k < controls.intervals:
-            sel, at_end, grid, deg = plans[k]
-            run = k + 1
-            while run < controls.intervals and plans[run][2] == grid and plans[run][3] == deg:
-                run += 1
-            length = run - k
-            fn = _run(n, deg, grid, float(rtol), float(atol), clip is not None, int(budget.max_steps), length)
-            pars = np.column_stack(
-                [np.concatenate(([b[j + 1] - b[j]], qv, controls.coefficients[j].ravel(order="F"), lo, hi))
-                 for j in range(k, run)]
-            )
-            xe, xall = fn(x, pars)
-            xe = np.asarray(xe).reshape(model.n_x, length)
-            xall = np.asarray(xall).reshape(model.n_x, -1, order="F")
-            m = len(grid)
-            for i, j in enumerate(range(k, run)):
-                sel_j, end_j, _, _ = plans[j]
-                block = xall[:, i * m : (i + 1) * m]
-                xs[:, sel_j[~end_j]] = block[:, : m - 1]
-                xs[:, sel_j[end_j]] = block[:, -1:]
-            x = xe[:, -1].copy()
-            k = run
+        x_knots = np.column_stack([x0, np.asarray(run(x0, pars))])
     except RuntimeError as err:
-        return Propagation(t_eval, xs, us, False, f"interval {k}: {str(err).splitlines()[-1]}")
+        return Propagation(t_eval, xs, us, False, f"CVODES: {str(err).splitlines()[-1]}")
+    xs = x_knots[:, np.searchsorted(knots, t_eval)]
     if not np.all(np.isfinite(xs)):
         return Propagation(t_eval, xs, us, False, "non-finite state")
-    return Propagation(t_eval, xs, us, True, "ok")
+    return Propagation(t_eval, xs, us, True, "ok", knots=knots, x_knots=x_knots)
 
 
 def propagate_solution(
@@ -288,6 +287,129 @@ def propagate_solution(
     controls as represented (ZOH for a shooting solution, interval polynomials for a
     pseudospectral one), from ``sol``'s initial state, by ``method`` (see :func:`propagate`)."""
     return propagate(model, q, sol.x[:, 0], control_schedule(sol), t_eval, rtol, atol, clip, method, budget)
+
+
+def flown_costates_cvodes(
+    ocp: OptimalControlProblem,
+    model: ChainModel,
+    sol: OCPSolution,
+    t_eval: np.ndarray,
+    rtol: float = 1e-11,
+    atol: float = 1e-12,
+    clip: Optional[tuple[np.ndarray, np.ndarray]] = None,
+    adjoint_rtol: float = 1e-8,
+    adjoint_atol: float = 1e-14,
+    budget: Budget = DEFAULT_BUDGET,
+    flown: Optional[Propagation] = None,
+) -> FlownCostates:
+    """:func:`tetheropt.ocp.costate.flown_costates` in CVODES: the adjoint ``lambda' = -dH/dx``
+    integrated backwards along the flown trajectory, with the same outputs (costates and
+    switching functions at ``t_eval``, ``lambda(t0)``, the gradient with respect to every
+    control value of a ``constant``/``linear`` representation).
+
+    The flown trajectory is :func:`propagate` (CVODES, ``rtol``/``atol``) of ``sol``'s controls
+    as represented, clipped to ``clip``, at its *knots*: ``t_eval`` and the mesh breaks.
+    Between two consecutive knots the state is integrated backwards together with the adjoint
+    and the gradient quadratures, from the flown state at the right knot (so the adjoint runs
+    along the flown trajectory, restarted on it at every knot, never on a backward drift of
+    it); all segments run in one :meth:`casadi.Function.mapaccum` call. Tolerances: CVODES'
+    ``reltol = min(rtol, adjoint_rtol)``, ``abstol = min(atol, adjoint_atol)`` on the joint
+    state (the DOP853 reference uses ``adjoint_rtol``/``adjoint_atol`` on the adjoint alone).
+    ``ocp`` must be the problem whose dynamics ``model`` is (its ``f`` with ``p`` = the mass
+    ratios). ``flown``: that propagation if already made (the verification's; it is reused, not
+    repeated). Raises :class:`IntegrationError` when an integration fails or spends ``budget``."""
+    nx, nu = ocp.n_x, ocp.n_u
+    controls = control_schedule(sol)
+    b, K = controls.breaks, controls.intervals
+    t_eval = np.asarray(t_eval, dtype=float)
+    if flown is None or flown.x_knots is None:
+        flown = propagate(model, sol.p, sol.x[:, 0], controls, t_eval, rtol, atol, clip, "cvodes", budget)
+    if not flown.success:
+        raise IntegrationError(f"adjoint: the flown trajectory failed: {flown.message}")
+    knots, x_knots = flown.knots, flown.x_knots
+    if not np.all(np.isin(t_eval, knots)):
+        raise ValueError("the flown trajectory was not output at t_eval")
+    p = np.asarray(sol.p, dtype=float).ravel()
+    lo = np.full(nu, -np.inf) if clip is None else np.asarray(clip[0], dtype=float)
+    hi = np.full(nu, np.inf) if clip is None else np.asarray(clip[1], dtype=float)
+    deg, padded = padded_coefficients(controls)
+    weights = [ocp.cost_weight(b[k], b[k + 1]) for k in range(K)]
+    windows = control_windows(sol)
+    n_seg = knots.size - 1
+    seg_k = knot_segments(controls, knots)[1]
+    pars = np.empty((5 + 2 + nu * (deg + 1) + 2 * nu + p.size, n_seg))
+    for i in range(n_seg):
+        k = seg_k[i]
+        pars[:, i] = np.concatenate(
+            ([knots[i + 1] - knots[i], knots[i + 1], weights[k], windows[k][1], windows[k][2], b[k], b[k + 1]],
+             padded[k].ravel(order="F"), lo, hi, p)
+        )
+    run = _adjoint_run(ocp, deg, n_seg, min(rtol, adjoint_rtol), min(atol, adjoint_atol), clip is not None,
+                       int(budget.max_steps))
+    acc0 = np.concatenate([final_costate(ocp, sol, x_knots[:, -1]), np.zeros(2 * nu)])
+    try:
+        out = np.asarray(run(acc0, x_knots[:, :0:-1], pars[:, ::-1]))
+    except RuntimeError as err:
+        raise IntegrationError(f"adjoint integration failed: {str(err).splitlines()[-1]}") from None
+    acc = np.column_stack([out[:, ::-1], acc0])  # at every knot, in time order
+    if not np.all(np.isfinite(acc)):
+        raise IntegrationError("adjoint integration failed: non-finite costates")
+    gradient = None
+    if sol.controls.kind != "polynomial":
+        gradient = np.zeros((nu, sol.controls.n_params(sol.mesh)))
+        at = np.searchsorted(knots, b)
+        for k in range(K):
+            g = acc[nx:, at[k]] - acc[nx:, at[k + 1]]
+            add_gradient(gradient, sol.controls.kind, windows[k][0], g[:nu], g[nu:])
+    idx = np.searchsorted(knots, t_eval)
+    which = controls.locate(t_eval)
+    u = controls(t_eval)
+    if clip is not None:
+        u = np.clip(u, lo[:, None], hi[:, None])
+    lam = acc[:nx, idx]
+    m = t_eval.size
+    sigma = adjoint_function(ocp).map(m)(
+        x_knots[:, idx], u, np.tile(p[:, None], (1, m)), t_eval[None, :], lam,
+        np.asarray(weights)[which][None, :], np.zeros((1, m)),
+    )[1]
+    return FlownCostates(t=t_eval, lam=lam, sigma=np.asarray(sigma), u=u, lam0=acc[:nx, 0].copy(), gradient=gradient)
+
+
+def _adjoint_run(
+    ocp: OptimalControlProblem, degree: int, segments: int, rtol: float, atol: float, clip: bool, max_steps: int
+) -> ca.Function:
+    """``(acc_f, x_ends, pars) -> acc`` over ``segments`` backward segments (see
+    :func:`flown_costates_cvodes`): ``acc = [lambda; int sigma (1 - r) dt; int sigma r dt]``
+    after each segment; segment ``i`` starts (at its right end) from state ``x_ends[:, i]``;
+    ``pars[:, i] = [h, t_end, w, t_a, t_b, a, b, vec(coefficients), lo, hi, p]`` (its length,
+    right end, cost weight, control window, mesh interval and control of that interval)."""
+    nx, nu, n_p = ocp.n_x, ocp.n_u, ocp.n_p
+    x, lam, g = ca.SX.sym("x", nx), ca.SX.sym("lam", nx), ca.SX.sym("g", 2 * nu)
+    h, t_end, w, ta, tb, a, bb = (ca.SX.sym(v) for v in ("h", "t_end", "w", "ta", "tb", "a", "b"))
+    c = ca.SX.sym("c", nu, degree + 1)
+    lo, hi, p = ca.SX.sym("lo", nu), ca.SX.sym("hi", nu), ca.SX.sym("p", n_p)
+    sig = ca.SX.sym("s")  # backward normalised time: t = t_end - h s, s in [0, 1]
+    t = t_end - h * sig
+    u = _clenshaw(c, 2.0 * (t - a) / (bb - a) - 1.0)
+    if clip:
+        u = ca.fmin(ca.fmax(u, lo), hi)
+    r = (t - ta) / (tb - ta)
+    adj = adjoint_function(ocp)(x, u, p, t, lam, w, r)[0]
+    f = ocp.functions["f"](x, u, p, t)
+    par = ca.vertcat(h, t_end, w, ta, tb, a, bb, ca.vec(c), lo, hi, p)
+    dae = {"x": ca.vertcat(x, lam, g), "p": par, "t": sig, "ode": -h * ca.vertcat(f, adj)}
+    opts = {
+        "abstol": atol,
+        "reltol": rtol,
+        "max_num_steps": max_steps,
+        "linear_multistep_method": "adams",
+        "nonlinear_solver_iteration": "functional",
+    }
+    integ = ca.integrator("adjoint_segment", "cvodes", dae, 0.0, 1.0, opts)
+    acc, x_end, pm = ca.MX.sym("acc", nx + 2 * nu), ca.MX.sym("x_end", nx), ca.MX.sym("pars", par.numel())
+    zf = integ(x0=ca.vertcat(x_end, acc), p=pm)["xf"]
+    one = ca.Function("adjoint_step", [acc, x_end, pm], [zf[nx:]])
+    return one.mapaccum("adjoint_steps", segments)
 
 
 

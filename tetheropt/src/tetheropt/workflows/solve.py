@@ -30,6 +30,8 @@ from ..tether.rendezvous import RendezvousProblem, build_problem, state_names
 from ..tether.reference import Reference
 from ..tether.scenario import Scenario
 from .progress import ProgressCallback, report
+from .propagate import CVODES_TOLERANCE_FACTOR, flown_costates_cvodes
+from .propagate import propagate_solution as propagate_cvodes
 from .verify import Propagation, propagate_solution
 
 #: samples of the uniform grid on which histories are compared and metrics are computed
@@ -68,7 +70,8 @@ def solve_scenario(
     if not sc.refine:
         tr = Transcription(problem.ocp, problem.mesh, opts, controls=problem.controls)
         sol = tr.solve(guess, hook)
-        report(progress, "verify", "verifying by independent propagation (DOP853): the commanded tensions flown, and the adjoint")
+        report(progress, "verify", f"verifying by independent propagation ({sc.method.upper()}): the commanded tensions "
+               "flown, and the adjoint")
         return assemble_result(problem, sol, tr)
     nu = dense_grid(sc)
     checked: dict[int, tuple[OCPSolution, tuple]] = {}  # the refinement's propagations, reused below
@@ -126,13 +129,24 @@ def propagated_mismatch_m(
     bounds (the polynomial-consistency diagnostic). ``dense``: keep the dense output."""
     sc = problem.scenario
     bounds = problem.ocp.bounds["u"] if clip else None
-    prop = propagate_solution(problem.model, sol.p, sol, nu, sc.rtol, sc.atol, bounds, dense)  # p: optimal mass ratios
+    if sc.method == "cvodes":  # keeps the state at every output and break: what the adjoint needs
+        rtol, atol = propagation_tolerances(sc)
+        prop = propagate_cvodes(problem.model, sol.p, sol, nu, rtol, atol, bounds)
+    else:  # p: optimal mass ratios
+        prop = propagate_solution(problem.model, sol.p, sol, nu, sc.rtol, sc.atol, bounds, dense)
     d_coll = distance_m(problem, nu, sol.state_at(nu))
     if not prop.success:
         return prop, d_coll, np.full(nu.size, np.nan), float("inf")
     d_prop = distance_m(problem, nu, prop.x)
     diff = float(np.max(np.abs(d_prop - d_coll)))
     return prop, d_coll, d_prop, diff if np.isfinite(diff) else float("inf")
+
+
+def propagation_tolerances(sc: Scenario) -> tuple[float, float]:
+    """``(rtol, atol)`` of the independent propagation: ``verify.rtol``/``atol`` for DOP853, times
+    :data:`~tetheropt.workflows.propagate.CVODES_TOLERANCE_FACTOR` for CVODES (same accuracy)."""
+    f = CVODES_TOLERANCE_FACTOR if sc.method == "cvodes" else 1.0
+    return sc.rtol * f, sc.atol * f
 
 
 def distance_m(problem: RendezvousProblem, nu: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -174,8 +188,9 @@ def verification_summary(problem: RendezvousProblem, sol: OCPSolution, prop: Pro
         u_dense = sol.control_at(prop.t)
         outside = float(np.mean(np.any((u_dense < lo[:, None] - 1e-9) | (u_dense > hi[:, None] + 1e-9), axis=0)))
     period = sc.command_period_s if grid.bounded else None
+    rtol, atol = propagation_tolerances(sc)
     return {
-        "method": f"DOP853 rtol={sc.rtol:g} atol={sc.atol:g}, tensions as commanded ({_describe(grid, period)}, "
+        "method": f"{sc.method.upper()} rtol={rtol:g} atol={atol:g}, tensions as commanded ({_describe(grid, period)}, "
         "clipped to the tension bounds)",
         "representation": grid.kind,
         "command_period_s": period,
@@ -211,17 +226,21 @@ def optimality_summary(problem: RendezvousProblem, sol: OCPSolution, tr: Optiona
     Where the NLP is at hand, the adjoint's gradient with respect to every command and its
     ``lambda(nu_0)`` are compared with the NLP's multipliers (two independent routes to the
     same numbers)."""
-    ocp, n = problem.ocp, problem.scenario.n
-    if not (prop.success and prop.segments):
+    ocp, n, sc = problem.ocp, problem.scenario.n, problem.scenario
+    if not (prop.success and (prop.segments or prop.x_knots is not None)):
         return {"method": "flown adjoint", "available": False, "reason": prop.message}, {}
+    lo, hi = ocp.bounds["u"]
     try:
-        fc = flown_costates(ocp, sol, lambda t, k: prop.segments[k](t), prop.control, prop.t)
+        if prop.x_knots is not None:  # CVODES, restarted on the flown trajectory at every knot
+            rtol, atol = propagation_tolerances(sc)
+            fc = flown_costates_cvodes(ocp, problem.model, sol, prop.t, rtol, atol, (lo, hi), flown=prop)
+        else:
+            fc = flown_costates(ocp, sol, lambda t, k: prop.segments[k](t), prop.control, prop.t)
     except RuntimeError as exc:
         return {"method": "flown adjoint", "available": False, "reason": str(exc)}, {}
-    lo, hi = ocp.bounds["u"]
     agree = switching_agreement(fc.sigma, fc.u, lo, hi)
     out: dict = {
-        "method": "adjoint ODE integrated backwards (DOP853) along the flown trajectory, lambda(nu_f) = 0",
+        "method": f"adjoint ODE integrated backwards ({sc.method.upper()}) along the flown trajectory, lambda(nu_f) = 0",
         "available": True,
         "switching_agreement": agree["agreement"].tolist(),
         "agreement_on_bounds": agree["agreement_on_bounds"].tolist(),

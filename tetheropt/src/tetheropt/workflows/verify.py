@@ -27,8 +27,10 @@ from ..tether.model import ChainModel
 class Propagation:
     """A propagated trajectory on the requested time grid.
 
-    ``segments[k]`` (with ``dense=True``): the dense output of mesh interval ``k``, a callable
-    ``x(t)``; ``control(t, k)``: the applied control in mesh interval ``k``."""
+    ``segments[k]`` (DOP853 with ``dense=True``): the dense output of mesh interval ``k``, a
+    callable ``x(t)``; ``control(t, k)``: the applied control in mesh interval ``k``. ``knots``,
+    ``x_knots`` (CVODES, :func:`tetheropt.workflows.propagate.propagate`): the state at every
+    output time and control break (what the CVODES adjoint restarts from)."""
 
     t: np.ndarray  # (m,)
     x: np.ndarray  # (n_x, m)
@@ -37,6 +39,8 @@ class Propagation:
     message: str
     segments: list = field(default_factory=list, repr=False)
     control: Optional[Callable[[float, int], np.ndarray]] = field(default=None, repr=False)
+    knots: Optional[np.ndarray] = field(default=None, repr=False)  # CVODES: every output and break time
+    x_knots: Optional[np.ndarray] = field(default=None, repr=False)  # CVODES: the state there
 
 
 def applied_control(
