@@ -12,6 +12,7 @@ from tetheropt.tether.rendezvous import build_problem
 from tetheropt.tether.scenario import load_scenario
 from tetheropt.workflows import verify
 from tetheropt.workflows.propagate import (
+    CVODES_TOLERANCE_FACTOR,
     PiecewisePolynomial,
     control_schedule,
     propagate,
@@ -51,12 +52,13 @@ def test_zoh_tensions_same_answer_as_dop853(tether):
     sc, problem = tether
     sol = MultipleShooting(problem.ocp, intervals=60, substeps=2).solve(fixed_length_guess(problem))
     nu = dense_grid(sc)
-    fast = propagate_solution(problem.model, sol.p, sol, nu, sc.rtol, sc.atol)
+    f = CVODES_TOLERANCE_FACTOR  # CVODES at the pipeline's tolerances: the scenario's x 1e-3
+    fast = propagate_solution(problem.model, sol.p, sol, nu, sc.rtol * f, sc.atol * f)
     ref = propagate_solution(problem.model, sol.p, sol, nu, sc.rtol, sc.atol, method="dop853")
     assert fast.success and ref.success
-    assert np.abs(fast.x - ref.x).max() < 1e-7  # measured 7.8e-10 (nondimensional states)
+    assert np.abs(fast.x - ref.x).max() < 1e-9  # nondimensional states
     d_fast, d_ref = distance_m(problem, nu, fast.x), distance_m(problem, nu, ref.x)
-    assert np.abs(d_fast - d_ref).max() < 1e-3  # metres; measured 2.3e-5
+    assert np.abs(d_fast - d_ref).max() < 1e-4  # metres
     assert np.array_equal(fast.u, sol.control_at(nu))
 
 
@@ -69,12 +71,13 @@ def test_polynomial_controls_same_answer_as_verify(tether):
     assert sol.success
     nu = dense_grid(sc)
     for clip in (None, problem.ocp.bounds["u"]):
-        fast = propagate_solution(problem.model, sol.p, sol, nu, sc.rtol, sc.atol, clip)
+        fast = propagate_solution(problem.model, sol.p, sol, nu, sc.rtol * CVODES_TOLERANCE_FACTOR,
+                                  sc.atol * CVODES_TOLERANCE_FACTOR, clip)
         ref = verify.propagate_solution(problem.model, sol.p, sol, nu, sc.rtol, sc.atol, clip)
         assert fast.success and ref.success
         assert np.abs(fast.u - ref.u).max() < 1e-9
         d_fast, d_ref = distance_m(problem, nu, fast.x), distance_m(problem, nu, ref.x)
-        assert np.abs(d_fast - d_ref).max() < 1e-2  # metres, over a 15-minute window
+        assert np.abs(d_fast - d_ref).max() < 1e-3  # metres, over a 15-minute window
 
 
 def test_failure_is_reported_not_raised(tether):

@@ -49,11 +49,18 @@ HINTS = {
 
 
 def _write(result: RendezvousResult, out: Path, force: bool, plots: bool) -> None:
-    """Write ``result`` and its figures atomically into ``out`` and say so."""
-    from ..report.plots import save_with_figures
+    """Write ``result`` and its figures atomically into ``out`` and say so (without figures,
+    Matplotlib is never imported: ~0.5 s of the process)."""
+    if plots:
+        from ..report.plots import save_with_figures
 
-    for p in save_with_figures(result, out, force, figures=plots):
-        print(f"figure          {p}")
+        for p in save_with_figures(result, out, force, figures=True):
+            print(f"figure          {p}")
+    else:
+        from ..io.results import result_folder, write_result
+
+        with result_folder(out, force) as staging:
+            write_result(result, staging)
     print(f"results         {out}/result.json, nodes.csv, controls.csv, dense.csv")
 
 
