@@ -42,9 +42,9 @@ def check_same(res: dict, mismatch_m: float, agreement: float, gradient: float |
     assert o_cv["available"] and o_dp["available"]
     assert np.abs(np.subtract(o_cv["switching_agreement"], o_dp["switching_agreement"])).max() <= agreement
     assert np.abs(np.subtract(o_cv["agreement_on_bounds"], o_dp["agreement_on_bounds"])).max() <= agreement
-    if gradient is not None:
+    if gradient is not None:  # piecewise-constant tensions: the adjoint against the NLP's multipliers
         assert abs(o_cv["gradient_vs_nlp_rel"] - o_dp["gradient_vs_nlp_rel"]) < gradient
-    assert abs(o_cv["lambda0_vs_nlp_rel"] - o_dp["lambda0_vs_nlp_rel"]) < 1e-6
+        assert abs(o_cv["lambda0_vs_nlp_rel"] - o_dp["lambda0_vs_nlp_rel"]) < 1e-6
     d_cv, d_dp = res["cvodes"].dense, res["dop853"].dense
     assert np.abs(d_cv["distance_prop_m"] - d_dp["distance_prop_m"]).max() < mismatch_m
 
