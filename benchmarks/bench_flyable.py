@@ -20,13 +20,11 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
-import subprocess
 import sys
 import tempfile
 import time
 
-from common import machine, table
+from common import child, machine, table
 
 from tetheropt.ocp.transcription import Transcription
 from tetheropt.tether.guess import fixed_length_guess
@@ -89,16 +87,6 @@ def one(capture: str, representation: str, commands: int) -> dict:
         "t_min": float(lo.min() * unit),
         "t_max": float(hi.max() * unit),
     }
-
-
-def child(args: list[str], cwd: str) -> tuple[float, float, int]:
-    """Wall and CPU (user + system) time of one child process, and its exit code."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t = time.perf_counter()
-    rc = subprocess.run(args, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
-    wall = time.perf_counter() - t
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), rc
 
 
 def processes(repeats: int) -> None:

@@ -102,6 +102,8 @@ def evaluate(n: int, node: int, rs: float, rp: float, nu: np.ndarray, x: np.ndar
 def all_nodes_hill(n: int, x: np.ndarray) -> np.ndarray:
     """Hill-frame positions of every mass along a history, shape ``(n, 2, m)``, units of ``L``."""
     xs = ca.SX.sym("x", 4 * n)
-    fn = ca.Function("nodes", [xs], [ca.horzcat(*[node_hill_expr(xs, n, j)[0] for j in range(1, n + 1)])])
+    fn = ca.Function("nodes", [xs], [ca.vec(ca.horzcat(*[node_hill_expr(xs, n, j)[0] for j in range(1, n + 1)]))])
     x = np.asarray(x, dtype=float).reshape(4 * n, -1)
-    return np.stack([np.asarray(fn(x[:, i])) for i in range(x.shape[1])], axis=-1).transpose(1, 0, 2)
+    m = x.shape[1]
+    flat = np.asarray(fn.map(m)(x))  # (2 n, m): column j of the (2, n) positions at rows 2 j, 2 j + 1
+    return flat.reshape(n, 2, m)
