@@ -8,7 +8,10 @@ from other jobs hits all alike; the tables print medians. Baselines measured in 
 
 * ``verify.method = "dop853"`` (``--verify-method dop853``, SciPy's DOP853 calling the model
   from Python: the verification before issue 12 item 2) against the default CVODES, per command;
-* the default with the four figures against ``--no-plots``.
+* the default with the four figures against ``--no-plots``;
+* with ``--baseline-src DIR``: another checkout's package (e.g. ``/work/main/tetheropt/src``,
+  the code before this change), run as ``python -m tetheropt.cli`` with ``PYTHONPATH=DIR``
+  and its own defaults.
 
 Targets (issue 12 item 1): the flyable default < 3 s with figures, < 2 s with ``--no-plots``;
 the note replica (1 x LGL 50, polynomial tensions) < 5 s.
@@ -33,15 +36,23 @@ RUNS = {
 METHODS = ("cvodes", "dop853")
 
 
-def measure(names: list[str], repeats: int) -> dict[tuple[str, str], list[tuple[float, float, int]]]:
-    """``(name, method) -> [(wall, cpu, exit code)]``, the runs in alternation."""
+def measure(
+    names: list[str], repeats: int, baseline: str | None = None
+) -> dict[tuple[str, str], list[tuple[float, float, int]]]:
+    """``(name, variant) -> [(wall, cpu, exit code)]``, the runs in alternation; variants: the
+    two verification methods, and ``"baseline"`` (``baseline`` on ``PYTHONPATH``) if given."""
     exe = os.path.join(os.path.dirname(sys.executable), "tetheropt")
-    times: dict[tuple[str, str], list] = {(n, m): [] for n in names for m in METHODS}
+    variants = METHODS + (("baseline",) if baseline else ())
+    times: dict[tuple[str, str], list] = {(n, m): [] for n in names for m in variants}
+    env = {**os.environ, "PYTHONPATH": baseline or ""}
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(repeats):
             for (n, m), v in times.items():
-                args = [exe, *RUNS[n][0], "--verify-method", m, "--out", f"{n}-{m}-{i}", "--force", "--quiet"]
-                v.append(child(args, tmp))
+                tail = [*RUNS[n][0], "--out", f"{n}-{m}-{i}", "--force", "--quiet"]
+                if m == "baseline":
+                    v.append(child([sys.executable, "-m", "tetheropt.cli", *tail], tmp, env))
+                else:
+                    v.append(child([exe, *tail, "--verify-method", m], tmp))
     return times
 
 
@@ -49,11 +60,12 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5, help="runs of each command (medians)")
     ap.add_argument("--runs", nargs="+", choices=list(RUNS), default=list(RUNS))
+    ap.add_argument("--baseline-src", help="also run this package source folder (PYTHONPATH) as a baseline")
     args = ap.parse_args()
     print(machine())
     with open("/proc/loadavg") as fh:
         print(f"load average before: {fh.read().split()[:3]}")
-    times = measure(args.runs, args.repeats)
+    times = measure(args.runs, args.repeats, args.baseline_src)
     med = {k: (statistics.median(t[0] for t in v), statistics.median(t[1] for t in v)) for k, v in times.items()}
     rows = []
     for n in args.runs:
@@ -66,6 +78,10 @@ def main() -> None:
             "met": "met" if cv[0] < target else "NOT MET",
             "rc": ",".join(str(t[2]) for t in times[(n, "cvodes")]),
         })
+        if args.baseline_src:
+            bl = med[(n, "baseline")]
+            rows[-1].update({"base_wall": bl[0], "base_cpu": bl[1], "base_ratio": bl[0] / cv[0],
+                             "base_ratio_cpu": bl[1] / cv[1]})
     print(f"\nmedians of {args.repeats} whole processes each (s); default verify.method = cvodes")
     print(table(rows, [
         ("command", "run", ""), ("wall", "wall", "{:.2f}"), ("CPU", "cpu", "{:.2f}"),
@@ -73,6 +89,12 @@ def main() -> None:
         ("DOP853 / CVODES wall", "ratio", "{:.2f}"), ("DOP853 / CVODES CPU", "ratio_cpu", "{:.2f}"),
         ("target wall", "target", "< {:g}"), ("", "met", ""), ("exit codes", "rc", ""),
     ]))
+    if args.baseline_src:
+        print(f"\nbaseline {args.baseline_src} (its own defaults), same run")
+        print(table(rows, [
+            ("command", "run", ""), ("baseline wall", "base_wall", "{:.2f}"), ("baseline CPU", "base_cpu", "{:.2f}"),
+            ("baseline / this wall", "base_ratio", "{:.2f}"), ("baseline / this CPU", "base_ratio_cpu", "{:.2f}"),
+        ]))
     if "default" in args.runs and "no-plots" in args.runs:
         a, b = med[("default", "cvodes")], med[("no-plots", "cvodes")]
         print(f"\nfigures: with / without = {a[0] / b[0]:.2f} (wall), {a[1] / b[1]:.2f} (CPU); "

@@ -65,11 +65,11 @@ def machine() -> str:
     )
 
 
-def child(args: list[str], cwd: str) -> tuple[float, float, int]:
+def child(args: list[str], cwd: str, env: dict | None = None) -> tuple[float, float, int]:
     """Wall and CPU (user + system) time of one child process, and its exit code."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
-    rc = subprocess.run(args, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+    rc = subprocess.run(args, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env).returncode
     wall = time.perf_counter() - t
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), rc

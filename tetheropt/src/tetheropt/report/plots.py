@@ -26,6 +26,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import FuncFormatter, NullFormatter  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..io.outputs import result_folder_problem  # noqa: E402
@@ -102,6 +103,9 @@ def distance_figure(results: Sequence[RendezvousResult]) -> plt.Figure:
     for thr in THRESHOLDS_M:
         ax.axhline(thr, color="0.45", lw=0.8, ls=":")
         ax.text(1.005, thr, f"{thr:g} m", transform=level, va="center", ha="left", fontsize=8, color="0.3")
+    # plain numbers on the log axis (0.001 ... 1000 m): no mathtext, whose parser costs ~0.1 s a process
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("time from nominal rendezvous (min)")
     ax.set_ylabel("payload to capture point distance (m)")
     ax.set_title("Proximity of the payload to the capture point")

@@ -30,8 +30,7 @@ from ..tether.guess import fixed_length_guess, initial_state
 from ..tether.metrics import history_metrics
 from ..tether.rendezvous import RendezvousProblem, build_problem, state_names
 from ..tether.scenario import Scenario
-from .solve import dense_grid, distance_m, result_solution
-from .verify import propagate_solution
+from .solve import dense_grid, distance_m, fly, result_solution
 
 #: how a simulation applied its controls (``summary.controls_applied.kind``); each is re-run exactly
 APPLIED = {
@@ -241,7 +240,7 @@ def simulate_result(result: RendezvousResult, budget: Budget = DEFAULT_BUDGET) -
         sol, source = result_solution(result), "saved result"
     nu = dense_grid(sc)
     # the tensions as commanded (clipped to the bounds), as the verification flies them; the result's ratios
-    prop = propagate_solution(problem.model, sol.p, sol, nu, sc.rtol, sc.atol, problem.ocp.bounds["u"], budget=budget)
+    prop = fly(problem, sol, nu, budget=budget)
     if not prop.success:
         raise IntegrationError(f"propagation of the saved controls failed: {prop.message}")
     return _result_from_history(

@@ -19,6 +19,7 @@ from ..io.errors import InputError
 from ..io.results import RendezvousResult, named_columns
 from ..ocp.costate import flown_costates, hamiltonian_check, switching_agreement
 from ..ocp.controls import ControlGrid
+from ..ocp.integrate import DEFAULT_BUDGET, Budget
 from ..ocp.mesh import Mesh
 from ..ocp.refine import refine_mesh
 from ..ocp.transcription import Guess, OCPSolution, Transcription
@@ -127,19 +128,33 @@ def propagated_mismatch_m(
     ``clip``: fly the tensions as commanded, clipped to the tension bounds (default); ``False``
     flies the control function as transcribed, which for polynomial tensions may leave the
     bounds (the polynomial-consistency diagnostic). ``dense``: keep the dense output."""
-    sc = problem.scenario
-    bounds = problem.ocp.bounds["u"] if clip else None
-    if sc.method == "cvodes":  # keeps the state at every output and break: what the adjoint needs
-        rtol, atol = propagation_tolerances(sc)
-        prop = propagate_cvodes(problem.model, sol.p, sol, nu, rtol, atol, bounds)
-    else:  # p: optimal mass ratios
-        prop = propagate_solution(problem.model, sol.p, sol, nu, sc.rtol, sc.atol, bounds, dense)
+    prop = fly(problem, sol, nu, clip, dense)
     d_coll = distance_m(problem, nu, sol.state_at(nu))
     if not prop.success:
         return prop, d_coll, np.full(nu.size, np.nan), float("inf")
     d_prop = distance_m(problem, nu, prop.x)
     diff = float(np.max(np.abs(d_prop - d_coll)))
     return prop, d_coll, d_prop, diff if np.isfinite(diff) else float("inf")
+
+
+def fly(
+    problem: RendezvousProblem,
+    sol: OCPSolution,
+    nu: np.ndarray,
+    clip: bool = True,
+    dense: bool = False,
+    budget: Budget = DEFAULT_BUDGET,
+) -> Propagation:
+    """The independent propagation of ``sol``'s tensions (clipped to the tension bounds if
+    ``clip``) from its initial state, output at ``nu``, by ``verify.method``: CVODES (keeping
+    the state at every output and break, what the CVODES adjoint restarts from) or DOP853
+    (``dense``: with each interval's dense output, what the DOP853 adjoint needs)."""
+    sc = problem.scenario
+    bounds = problem.ocp.bounds["u"] if clip else None
+    rtol, atol = propagation_tolerances(sc)
+    if sc.method == "cvodes":  # p: the optimal mass ratios
+        return propagate_cvodes(problem.model, sol.p, sol, nu, rtol, atol, bounds, budget=budget)
+    return propagate_solution(problem.model, sol.p, sol, nu, rtol, atol, bounds, dense, budget)
 
 
 def propagation_tolerances(sc: Scenario) -> tuple[float, float]:
