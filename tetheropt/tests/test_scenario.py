@@ -171,6 +171,7 @@ def test_cli_refuses_a_name_that_escapes_the_results_folder(tmp_path, capsys, mo
         ("[tether]\nlength_bounds_km = [0.5, 40.0]\ncapture = \"am\"", r"tether\.length_bounds_km: the tether cannot span"),
         ("[verify]\ntolerance_m = 1e30", r"verify\.tolerance_m: must be in \(0, 40\] m"),
         ("[verify]\ntolerance_m = 41.0", r"verify\.tolerance_m"),
+        ('[verify]\nmethod = "rk45"', r"verify\.method: must be one of 'cvodes', 'dop853'"),
         ("[solver]\nmax_iter = 2147483648", r"solver\.max_iter: must be in 1\.\.2147483647"),
         ("[mesh]\nintervals = 1000000\nmax_intervals = 1000000", r"mesh\.intervals: the mesh would have"),
         ("[mesh]\nmax_nodes = 100000000", r"mesh\.max_nodes"),
