@@ -120,8 +120,7 @@ def _write_table(path: Path, columns: dict[str, np.ndarray]) -> None:
     with path.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(names)
-        for row in data:
-            w.writerow([repr(float(v)) for v in row])
+        w.writerows([list(map(repr, row)) for row in data.tolist()])  # shortest round-trip text
 
 
 def read_table(path: Path) -> dict[str, np.ndarray]:
