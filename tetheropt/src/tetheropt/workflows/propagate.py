@@ -15,13 +15,16 @@ well-conditioned basis). Inside an interval the control is a smooth function of 
 integrator's right-hand side, so the multistep method never steps across a jump.
 
 Method: CVODES' Adams-Moulton formulas with functional (fixed-point) iteration: the chain is
-not stiff on these time scales, and no Jacobian is formed. Each interval is one integrator
-call on normalised time ``tau in [0, 1]`` (``dx/dtau = h f``), outputs at the requested times
-inside it (CVODES' own interpolation, error-controlled like its steps); consecutive intervals
-that share the normalised output grid and degree run in one :meth:`casadi.Function.mapaccum`
-call. Tolerances are CVODES' ``reltol`` / ``abstol`` (same numbers as DOP853's ``rtol`` /
-``atol``; both control a local error estimate per step, so the two answers differ by a few
-times the tolerance, as the benchmark ``benchmarks/bench_propagation.py`` prints).
+not stiff on these time scales, and no Jacobian is formed. The horizon is cut at the *knots*
+(every requested output time and every control break); each segment between two knots is one
+integrator call on normalised time ``tau in [0, 1]`` (``dx/dtau = h f``), starting from the end
+of the previous one, and all segments run in one :meth:`casadi.Function.mapaccum` call (one
+integrator is built per chain size, degree, tolerances and segment count, whatever the output
+times). The state at every knot is kept (:attr:`Propagation.x_knots`): the flown adjoint
+(:func:`flown_costates_cvodes`) restarts from it. Tolerances are CVODES' ``reltol`` /
+``abstol``; measured, CVODES at DOP853's numbers is ~1e5 times less accurate than DOP853 (which
+overshoots its nominal tolerance), so the pipeline runs it at :data:`CVODES_TOLERANCE_FACTOR`
+of the scenario's tolerances (``benchmarks/bench_propagation.py`` compares the two at equal numbers).
 """
 
 from __future__ import annotations
