@@ -1,7 +1,8 @@
 """The verification propagation: SciPy DOP853 + Python right-hand side vs CVODES in compiled code.
 
-On the note's window (AM capture), the same controls, the same tolerances (``verify.rtol`` 1e-11,
-``verify.atol`` 1e-12), the same 3001-point output grid: ``tetheropt.workflows.verify.
+On the note's window (AM capture), the same controls, DOP853 at ``verify.rtol`` 1e-11 /
+``verify.atol`` 1e-12 and CVODES at those times ``--cvodes-factor`` (default 1e-3, what the
+pipeline uses; 1 = the same numbers), the same 3001-point output grid: ``tetheropt.workflows.verify.
 propagate_solution`` (DOP853, a Python call of the CasADi model per stage) against
 ``tetheropt.workflows.propagate.propagate_solution`` (CVODES Adams through CasADi, on the same
 CasADi model). Cases: the note replica (one LGL interval of degree 50, polynomial tensions),
@@ -56,7 +57,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--cases", nargs="+", default=list(CASES), choices=CASES)
+    ap.add_argument("--cvodes-factor", type=float, default=1e-3,
+                    help="CVODES runs at the scenario's tolerances times this (default 1e-3: the pipeline's "
+                    "CVODES_TOLERANCE_FACTOR; 1 = the same numbers)")
     args = ap.parse_args()
+    f = args.cvodes_factor
 
     from tetheropt.ocp.shooting import ShootingSolution
     from tetheropt.tether.guess import fixed_length_guess
@@ -83,7 +88,7 @@ def main() -> None:
                 return verify.propagate_solution(model, q, sol, nu, sc.rtol, sc.atol)
 
         def fast():
-            return propagate.propagate_solution(model, q, sol, nu, sc.rtol, sc.atol)
+            return propagate.propagate_solution(model, q, sol, nu, sc.rtol * f, sc.atol * f)
 
         propagate.clear_integrator_cache()
         start = time.perf_counter()
@@ -101,6 +106,7 @@ def main() -> None:
             "mis_ref": float(np.max(np.abs(d_ref - d_opt))), "mis_fast": float(np.max(np.abs(d_fast - d_opt))),
         })
     print(f"machine: {machine()}")
+    print(f"CVODES at {args.cvodes_factor:g} x the tolerances (rtol={sc.rtol * args.cvodes_factor:g})")
     print(f"note window, AM capture, rtol={sc.rtol:g} atol={sc.atol:g}, {nu.size} output points, "
           f"median of {args.repeats}")
     print(table(rows, [
