@@ -49,6 +49,17 @@ from .verify import Propagation
 #: integration methods of :func:`propagate`
 METHODS = ("cvodes", "dop853")
 
+#: at most this many distinct output patterns (normalised output times and degree of an
+#: interval) are integrated interval by interval, one CVODES call per interval with its own
+#: interpolation at the outputs and one integrator built per pattern (a long polynomial interval:
+#: 1 x LGL 50); beyond, the horizon is cut at every knot, one integrator whatever the outputs
+#: (the 101-command default has ~101 patterns: one build each would cost 0.5 s)
+MAX_PATTERNS = 8
+
+#: normalised output positions are rounded to this many digits (a time error of at most 1e-12
+#: of an interval), so that intervals with the same output pattern share one integrator
+TAU_DIGITS = 12
+
 #: the factor on the scenario's tolerances (``verify.rtol``/``atol``, chosen for DOP853) with
 #: which the pipeline runs CVODES. Measured on the flyable default against a DOP853 reference at
 #: 1e-13: DOP853 at 1e-11/1e-12 is within 1e-14 of it, CVODES at the same numbers only within
@@ -160,6 +171,33 @@ def _clenshaw(coeffs: ca.SX, s: ca.SX) -> ca.SX:
 
 
 @lru_cache(maxsize=64)
+def _interval_run(
+    n: int, degree: int, tau: tuple[float, ...], rtol: float, atol: float, clip: bool, max_steps: int, length: int
+) -> ca.Function:
+    """``(x0, pars) -> (x_end, outputs)`` over ``length`` consecutive intervals, each one
+    integrator call on normalised time ``[0, 1]`` with outputs at ``tau`` (increasing, the last
+    1: CVODES' own interpolation); ``pars[:, i] = [h, q (n - 1), vec(coefficients)
+    (n (degree + 1)), lo (n), hi (n)]``; ``outputs[:, i]`` is ``vec`` of the ``(4 n, len(tau))``
+    states of interval ``i``."""
+    model = ChainModel(n)
+    x = ca.SX.sym("x", 4 * n)
+    h, q = ca.SX.sym("h"), ca.SX.sym("q", n - 1)
+    c = ca.SX.sym("c", n, degree + 1)
+    lo, hi = ca.SX.sym("lo", n), ca.SX.sym("hi", n)
+    tau_s = ca.SX.sym("tau")
+    u = _clenshaw(c, 2.0 * tau_s - 1.0)
+    if clip:
+        u = ca.fmin(ca.fmax(u, lo), hi)
+    p = ca.vertcat(h, q, ca.vec(c), lo, hi)
+    dae = {"x": x, "p": p, "t": tau_s, "ode": h * model.rhs(x, u, q)}
+    integ = ca.integrator("chain_interval", "cvodes", dae, 0.0, list(tau), cvodes_options(rtol, atol, max_steps))
+    x0, pm = ca.MX.sym("x0", 4 * n), ca.MX.sym("p", p.numel())
+    xs = integ(x0=x0, p=pm)["xf"]
+    one = ca.Function("chain_interval_out", [x0, pm], [xs[:, -1], ca.vec(xs)], ["x0", "p"], ["xf", "xs"])
+    return one if length == 1 else one.mapaccum("chain_intervals", length)
+
+
+@lru_cache(maxsize=64)
 def _segment_run(
     n: int, degree: int, rtol: float, atol: float, clip: bool, max_steps: int, segments: int
 ) -> ca.Function:
@@ -211,10 +249,56 @@ def padded_coefficients(controls: PiecewisePolynomial) -> tuple[int, list[np.nda
     return deg, [np.pad(c, ((0, 0), (0, deg - c.shape[1] + 1))) for c in controls.coefficients]
 
 
+def interval_plans(controls: PiecewisePolynomial, knots: np.ndarray) -> list[tuple[int, int, tuple, int]]:
+    """Per control interval ``k``: the knot indices of its ends, its output pattern (the
+    normalised positions of its knots after the start, rounded to :data:`TAU_DIGITS` digits, the
+    last 1) and its degree."""
+    b = controls.breaks
+    ends = np.searchsorted(knots, b)
+    plans = []
+    for k in range(controls.intervals):
+        i0, i1 = int(ends[k]), int(ends[k + 1])
+        tau = np.round((knots[i0 + 1 : i1 + 1] - b[k]) / (b[k + 1] - b[k]), TAU_DIGITS)
+        tau[-1] = 1.0
+        plans.append((i0, i1, tuple(tau.tolist()), controls.degree(k)))
+    return plans
+
+
+def _by_interval(
+    controls: PiecewisePolynomial, plans: list, size: int, x0: np.ndarray, qv: np.ndarray, lo: np.ndarray,
+    hi: np.ndarray, opts: tuple,
+) -> np.ndarray:
+    """The state at every knot, interval by interval (consecutive intervals of one output pattern
+    in one call); raises CVODES' RuntimeError."""
+    n, b = controls.n_u, controls.breaks
+    x_knots = np.full((4 * n, size), np.nan)
+    x_knots[:, 0] = x0
+    x, k = x0, 0
+    while k < controls.intervals:
+        _, _, grid, deg = plans[k]
+        end = k + 1
+        while end < controls.intervals and plans[end][2:] == (grid, deg):
+            end += 1
+        pars = np.column_stack(
+            [np.concatenate(([b[j + 1] - b[j]], qv, controls.coefficients[j].ravel(order="F"), lo, hi))
+             for j in range(k, end)]
+        )
+        xe, xall = _interval_run(n, deg, grid, *opts, end - k)(x, pars)
+        xall = np.asarray(xall).reshape(4 * n, -1, order="F")
+        m = len(grid)
+        for i, j in enumerate(range(k, end)):
+            i0, i1 = plans[j][0], plans[j][1]
+            x_knots[:, i0 + 1 : i1 + 1] = xall[:, i * m : (i + 1) * m]
+        x = np.asarray(xe).reshape(4 * n, -1)[:, -1].copy()
+        k = end
+    return x_knots
+
+
 def clear_integrator_cache() -> None:
     """Forget the integrators built so far (one per chain size, degree, tolerances and number of
-    segments; the benchmark clears them to time a first call)."""
+    segments or output pattern; the benchmark clears them to time a first call)."""
     _segment_run.cache_clear()
+    _interval_run.cache_clear()
 
 
 def propagate(
@@ -258,15 +342,20 @@ def propagate(
     hi = np.full(n, np.inf) if clip is None else np.asarray(clip[1], dtype=float)
     qv = np.asarray(q, dtype=float).ravel()
     knots, seg_k = knot_segments(controls, t_eval)
-    deg, coeffs = padded_coefficients(controls)
-    pars = np.column_stack(
-        [np.concatenate(([knots[i + 1] - knots[i], knots[i], b[k], b[k + 1]], qv, coeffs[k].ravel(order="F"), lo, hi))
-         for i, k in enumerate(seg_k)]
-    )
     x0 = np.asarray(x0, dtype=float).ravel()
-    run = _segment_run(n, deg, float(rtol), float(atol), clip is not None, int(budget.max_steps), knots.size - 1)
+    plans = interval_plans(controls, knots)
+    opts = (float(rtol), float(atol), clip is not None, int(budget.max_steps))
     try:
-        x_knots = np.column_stack([x0, np.asarray(run(x0, pars))])
+        if len({(grid, deg) for _, _, grid, deg in plans}) <= MAX_PATTERNS:
+            x_knots = _by_interval(controls, plans, knots.size, x0, qv, lo, hi, opts)
+        else:
+            deg, coeffs = padded_coefficients(controls)
+            pars = np.column_stack(
+                [np.concatenate(([knots[i + 1] - knots[i], knots[i], b[k], b[k + 1]], qv, coeffs[k].ravel(order="F"),
+                                 lo, hi)) for i, k in enumerate(seg_k)]
+            )
+            run = _segment_run(n, deg, *opts, knots.size - 1)
+            x_knots = np.column_stack([x0, np.asarray(run(x0, pars))])
     except RuntimeError as err:
         return Propagation(t_eval, xs, us, False, f"CVODES: {str(err).splitlines()[-1]}")
     xs = x_knots[:, np.searchsorted(knots, t_eval)]
