@@ -54,7 +54,7 @@ def test_default_am_case_same_verdict_and_mismatch():
     res = both_methods(None)
     assert res["cvodes"].verified and res["dop853"].verified
     assert res["cvodes"].summary["verification"]["max_distance_diff_m"] == pytest.approx(5.18e-4, abs=5e-6)
-    # measured: mismatch difference 1e-8 m, agreement fractions identical, gradient check 2.5e-4 vs 3.5e-4
+    # measured: mismatch difference 2.8e-8 m, agreement fractions identical, gradient check 2.5e-4 vs 3.5e-4
     check_same(res, mismatch_m=1e-5, agreement=1e-3, gradient=5e-4)
 
 
@@ -63,9 +63,9 @@ def test_note_replica_same_verdict_and_mismatch():
     """The note's 1 x LGL 50 with polynomial tensions (NOT VERIFIED either way: clipping moves it)."""
     res = both_methods("note-replica")
     assert not res["cvodes"].verified and not res["dop853"].verified
-    # measured: 3037.069 vs 3037.047 m (0.022 m, 2 % of the 1 m tolerance: the clipped polynomial
-    # has kinks inside the single interval, where both integrators lose order)
-    check_same(res, mismatch_m=0.05, agreement=1e-3, gradient=None)
+    # measured: 3037.0672 vs 3037.0655 m (0.0017 m, 0.2 % of the 1 m tolerance: the clipped
+    # polynomial has kinks inside the single interval, where both integrators lose order)
+    check_same(res, mismatch_m=0.01, agreement=1e-3, gradient=None)
 
 
 def test_verify_method_is_validated():
