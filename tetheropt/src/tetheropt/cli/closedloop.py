@@ -20,9 +20,8 @@ from __future__ import annotations
 import argparse
 import math
 import time
-from pathlib import Path
 
-from .common import nonempty_str, non_negative_int, output_dir, positive_float, positive_int, scenario_from_args
+from .common import non_negative_int, nonempty_str, output_dir, positive_float, positive_int, scenario_from_args
 
 EXIT_INCOMPLETE = 3
 CONTROLLER_CHOICES = ("openloop", "lqr", "mpc")

@@ -54,8 +54,9 @@ The command line validates them whenever it loads a scenario.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass
-from typing import Any, Mapping
+from typing import Any
 
 from ..sim.config import ConfigError, TruthConfig, choice, from_section, integer, number, require
 from ..sim.uncertainty import UncertaintyConfig
@@ -122,7 +123,7 @@ class ControlConfig:
         require(isinstance(self.mpc_compile, bool), key("mpc_compile"), f"expected true or false, got {self.mpc_compile!r}")
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> "ControlConfig":
+    def from_dict(cls, data: Mapping[str, Any]) -> ControlConfig:
         """From the TOML table ``[feedback]``; unknown keys name ``feedback.<key>``."""
         return from_section(cls, data, "feedback")
 

@@ -58,12 +58,12 @@ import json
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Optional
 
 import casadi as ca
 import numpy as np
 
 from ..ocp.compiled import compile_function
+from ..ocp.signals import recording_signals
 from ..tether.geometry import node_hill_expr, payload_hill_expr
 from ..tether.rendezvous import COST_SCALE, U_SCALE, RendezvousProblem
 
@@ -165,7 +165,7 @@ def environment_size(n: int) -> int:
     return 3 + 2 * n
 
 
-def environment(n: int, payload_offset: Optional[np.ndarray] = None, disturbance: Optional[np.ndarray] = None,
+def environment(n: int, payload_offset: np.ndarray | None = None, disturbance: np.ndarray | None = None,
                 lag: float = 0.0) -> np.ndarray:
     """``e = [delta; d; tau]`` (zeros where not given; ``lag`` nondimensional)."""
     e = np.zeros(environment_size(n))
@@ -307,8 +307,8 @@ class HorizonNLP:
         problem: RendezvousProblem,
         intervals: int,
         substeps: int = 4,
-        ipopt: Optional[dict] = None,
-        warm_ipopt: Optional[dict] = None,
+        ipopt: dict | None = None,
+        warm_ipopt: dict | None = None,
         compile: bool = True,
         hessian: str = "exact",
     ) -> None:
@@ -540,12 +540,12 @@ class HorizonNLP:
         nu0: float,
         h: np.ndarray,
         *,
-        x0: Optional[np.ndarray] = None,
-        guess: Optional[tuple[np.ndarray, np.ndarray]] = None,
-        warm: Optional[HorizonSolution] = None,
-        u_prev: Optional[np.ndarray] = None,
-        move_weight: Optional[np.ndarray] = None,
-        env: Optional[np.ndarray] = None,
+        x0: np.ndarray | None = None,
+        guess: tuple[np.ndarray, np.ndarray] | None = None,
+        warm: HorizonSolution | None = None,
+        u_prev: np.ndarray | None = None,
+        move_weight: np.ndarray | None = None,
+        env: np.ndarray | None = None,
     ) -> HorizonSolution:
         """Solve from ``nu0`` over the interval lengths ``h`` (nondimensional, ``M`` values >= 0).
 
@@ -594,7 +594,8 @@ class HorizonNLP:
         solver = self.solver_for("warm" if warm is not None else "cold")
         start = time.perf_counter()
         try:
-            sol = solver(**args)
+            with recording_signals():  # Ctrl-C during IPOPT is raised when it returns
+                sol = solver(**args)
             stats = solver.stats()
         except RuntimeError as exc:  # CasADi raises on evaluation errors
             return self._failed(nu0, h, f"error: {exc}", time.perf_counter() - start)

@@ -23,7 +23,6 @@ failure raises.
 from __future__ import annotations
 
 import math
-from typing import Optional
 
 import numpy as np
 
@@ -76,7 +75,7 @@ class RecedingHorizon(Controller):
     name = "mpc"
     DIAGNOSTICS = ("saturated", "solve_s", "iterations", "success", "fallback", "overrun", "predicted_cost_km2_rad")
 
-    def __init__(self, problem: RendezvousProblem, config: ControlConfig, nlp: Optional[HorizonNLP] = None) -> None:
+    def __init__(self, problem: RendezvousProblem, config: ControlConfig, nlp: HorizonNLP | None = None) -> None:
         super().__init__(problem.scenario)
         sc = problem.scenario
         self.problem, self.config = problem, config
@@ -98,13 +97,13 @@ class RecedingHorizon(Controller):
         L_m = sc.reference_length_km * 1e3
         self.w_move = move_weight(config, sc.time_unit_s, self.unit_N, L_m)
         self.fallback_lqr = TimeVaryingLQR(problem, config) if config.mpc_fallback == "lqr" else None
-        self.prev: Optional[HorizonSolution] = None
-        self.u_applied: Optional[np.ndarray] = None
+        self.prev: HorizonSolution | None = None
+        self.u_applied: np.ndarray | None = None
 
     def grid(self, k: int) -> list[int]:
         return horizon_grid(k, self.N, self.r, self.config.mpc_fine_samples, self.horizon_samples)
 
-    def reset(self, plan: Plan, start: Optional[HorizonSolution] = None) -> None:
+    def reset(self, plan: Plan, start: HorizonSolution | None = None) -> None:
         """Start a run around ``plan``; ``start`` (the plan's NLP solution, if at hand) warm-starts
         the first re-solve, else the plan's trajectory does."""
         super().reset(plan)

@@ -54,10 +54,7 @@ scaled from their bounds made the tether worse, so no scaling derives state scal
 
 from __future__ import annotations
 
-import signal
-import threading
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable, Iterator, Optional
 
@@ -69,6 +66,7 @@ from .collocation import interpolation_matrix
 from .controls import ControlGrid
 from .mesh import Mesh, control_support, interpolate_states
 from .problem import SCALINGS, OptimalControlProblem
+from .signals import recording_signals
 
 ArrayFn = Callable[[np.ndarray], np.ndarray]
 #: ``on_iteration(iteration, cost, max_constraint_violation)``, called after every IPOPT iteration
@@ -188,7 +186,7 @@ class _IterationHook(ca.Callback):
     """CasADi's ``iteration_callback`` of the NLP solver: after every IPOPT iteration it calls the
     current ``on_iteration`` with the iteration, the cost (problem units) and the largest
     constraint violation. An exception raised there, or by a signal handler during the solve
-    (KeyboardInterrupt on Ctrl-C; see :func:`_recording_signals`), stops IPOPT at its next
+    (KeyboardInterrupt on Ctrl-C; see :mod:`tetheropt.ocp.signals`), stops IPOPT at its next
     iteration (the callback returns 1) and is re-raised by :meth:`Transcription.solve`."""
 
     def __init__(
@@ -232,39 +230,6 @@ class _IterationHook(ca.Callback):
         except BaseException as exc:  # noqa: BLE001 - re-raised by Transcription.solve
             self.raised = exc
             return [1]
-
-
-@contextmanager
-def _recording_signals(hook: _IterationHook) -> Iterator[None]:
-    """While IPOPT runs, record the exception a Python signal handler (SIGINT, SIGTERM) raises.
-
-    CasADi polls for signals inside its function evaluations and swallows the exception the
-    handler raises there (it logs ``KeyboardInterruptException`` and IPOPT goes on), so Ctrl-C
-    would be lost; the wrapped handler keeps the exception in ``hook.raised`` for the iteration
-    callback to stop the solve. Only handlers that are Python functions are wrapped, and only in
-    the main thread (the only one where handlers run)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = {}
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        handler = signal.getsignal(sig)
-        if callable(handler):
-
-            def recording(signum, frame, handler=handler):
-                try:
-                    handler(signum, frame)
-                except BaseException as exc:
-                    hook.raised = exc
-                    raise
-
-            previous[sig] = handler
-            signal.signal(sig, recording)
-    try:
-        yield
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
 
 
 class Transcription:
@@ -531,7 +496,7 @@ class Transcription:
         self._hook.on_iteration, self._hook.iteration, self._hook.raised = on_iteration, 0, None
         start = time.perf_counter()
         try:
-            with _recording_signals(self._hook):
+            with recording_signals(self._hook, reraise=False):
                 sol = self.solver(x0=w0, lbx=lbw, ubx=ubw, lbg=self._lbg, ubg=self._ubg)
         finally:
             self._hook.on_iteration = None

@@ -16,18 +16,18 @@ file and returns its path.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Optional, Sequence
 
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from ..control.plan import Plan  # noqa: E402
-from ..io.closedloop import ClosedLoopResult  # noqa: E402
-from .plots import save_figure  # noqa: E402
+from ..control.plan import Plan
+from ..io.closedloop import ClosedLoopResult
+from .plots import save_figure
 
 COLORS = {"openloop": "C3", "lqr": "C1", "mpc": "C0"}
 LABELS = {"openloop": "open-loop replay", "lqr": "time-varying LQR", "mpc": "receding horizon (MPC)"}
@@ -44,7 +44,7 @@ def _thresholds(ax) -> None:
         ax.text(ax.get_xlim()[0], thr, f" {thr:g} m", va="bottom", ha="left", fontsize=7, color="0.4")
 
 
-def plot_run(result: ClosedLoopResult, path: str | Path, plan: Optional[Plan] = None) -> Path:
+def plot_run(result: ClosedLoopResult, path: str | Path, plan: Plan | None = None) -> Path:
     """Distance, tensions and (MPC) re-solve times of one run."""
     s, d = result.samples, result.dense
     n = sum(1 for k in s if k.startswith("command"))
@@ -92,7 +92,7 @@ def _band(runs: Sequence[ClosedLoopResult]) -> tuple[np.ndarray, np.ndarray]:
     return grid, D
 
 
-def plot_fan(runs: Mapping[str, Sequence[ClosedLoopResult]], path: str | Path, plan: Optional[Plan] = None,
+def plot_fan(runs: Mapping[str, Sequence[ClosedLoopResult]], path: str | Path, plan: Plan | None = None,
              title: str = "") -> Path:
     """Distance vs time per controller: median line and 5-95 % band over its runs."""
     fig, ax = plt.subplots(figsize=(8.5, 4.8))
@@ -117,7 +117,7 @@ def plot_fan(runs: Mapping[str, Sequence[ClosedLoopResult]], path: str | Path, p
     return save_figure(fig, path)
 
 
-def plot_histograms(rows: Sequence[Mapping], path: str | Path, plan_minutes: Optional[float] = None,
+def plot_histograms(rows: Sequence[Mapping], path: str | Path, plan_minutes: float | None = None,
                     column: str = "minutes_below_10m") -> Path:
     """Histogram of ``column`` (minutes) per controller over its ``ok`` runs."""
     names = list(dict.fromkeys(r["controller"] for r in rows))

@@ -27,9 +27,10 @@ import json
 import threading
 import time
 import traceback
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any
 
 from ..control.config import CONTROLLERS, closed_loop_config
 from ..control.plan import Plan, load_plan, save_plan
@@ -90,7 +91,7 @@ def error_row(controller: str, run: int, seed: int, message: str) -> dict[str, A
     return row
 
 
-def finished_row(out: Path, controller: str, run: int) -> Optional[dict[str, Any]]:
+def finished_row(out: Path, controller: str, run: int) -> dict[str, Any] | None:
     """The row of a finished run (its folder or its error record), or None."""
     folder = run_dir(out, controller, run)
     if (folder / "result.json").is_file():
@@ -165,7 +166,7 @@ def check_controllers(controllers: Sequence[str]) -> list[str]:
     return names
 
 
-def prepare_study(sc: Scenario, controllers: Sequence[str], runs: int, out: str | Path, plan: Optional[Plan] = None,
+def prepare_study(sc: Scenario, controllers: Sequence[str], runs: int, out: str | Path, plan: Plan | None = None,
                   progress=None) -> tuple[Path, Plan, dict[str, Any]]:
     """Validate the study, claim or resume the folder ``out`` and make (or load) its plan."""
     names = check_controllers(controllers)
@@ -202,7 +203,7 @@ def run_montecarlo(
     runs: int,
     out: str | Path,
     backend,
-    plan: Optional[Plan] = None,
+    plan: Plan | None = None,
     progress: bool = True,
     fmt: str = "parquet",
     say=None,
@@ -296,5 +297,13 @@ def load_study(out: str | Path):
     raise FileNotFoundError(f"{out}: no Monte-Carlo summary (summary.parquet / summary.sqlite)")
 
 
-__all__ = ["METRIC_COLUMNS", "MonteCarloError", "MonteCarloReport", "ROW_COLUMNS", "load_study", "run_montecarlo",
-           "run_task", "statistics"]
+__all__ = [
+    "METRIC_COLUMNS",
+    "ROW_COLUMNS",
+    "MonteCarloError",
+    "MonteCarloReport",
+    "load_study",
+    "run_montecarlo",
+    "run_task",
+    "statistics",
+]

@@ -28,7 +28,7 @@ from __future__ import annotations
 import hashlib
 import time
 import traceback
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -58,7 +58,7 @@ class PlanError(RuntimeError):
 # ------------------------------------------------------------------------------ propagation
 def zoh_propagate(
     model: ChainModel, q: np.ndarray, breaks: np.ndarray, u: np.ndarray, x0: np.ndarray, t_eval: np.ndarray,
-    rtol: float = 1e-12, atol: float = 1e-13, lag: float = 0.0, T0: Optional[np.ndarray] = None,
+    rtol: float = 1e-12, atol: float = 1e-13, lag: float = 0.0, T0: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Control-model states (``4 n``, ``len(t_eval)``) and tensions (``n``, ``len(t_eval)``)
     under the commands ``u`` (``n, K``) held on the intervals ``[breaks_i, breaks_{i+1}]``, from
@@ -112,9 +112,9 @@ def _collocation_guess(result: RendezvousResult, nu_grid: np.ndarray, bounds: tu
 
 def make_plan(
     sc: Scenario,
-    config: Optional[ClosedLoopConfig] = None,
-    collocation: Optional[RendezvousResult] = None,
-    nlp: Optional[HorizonNLP] = None,
+    config: ClosedLoopConfig | None = None,
+    collocation: RendezvousResult | None = None,
+    nlp: HorizonNLP | None = None,
 ) -> Plan:
     """The flyable plan of ``sc`` (see the module docstring); ``collocation``: a solved result to
     start from (default: :func:`solve_scenario`); ``nlp``: a plan NLP of the right size to reuse.
@@ -191,7 +191,7 @@ def plan_id(plan: Plan) -> str:
 
 
 # ------------------------------------------------------------------------------ controllers
-def build_controller(name: str, sc: Scenario, config: ClosedLoopConfig, problem: Optional[RendezvousProblem] = None) -> Controller:
+def build_controller(name: str, sc: Scenario, config: ClosedLoopConfig, problem: RendezvousProblem | None = None) -> Controller:
     """The controller ``name`` (``openloop``, ``lqr``, ``mpc``) for ``sc`` with ``config.control``."""
     problem = problem or build_problem(sc)
     if name == "openloop":
@@ -218,7 +218,7 @@ def reset_controller(controller: Controller, plan: Plan) -> None:
 
 
 # ------------------------------------------------------------------------------ a run
-def _percentile(values: np.ndarray, q: float) -> Optional[float]:
+def _percentile(values: np.ndarray, q: float) -> float | None:
     values = values[np.isfinite(values)]
     return float(np.percentile(values, q)) if values.size else None
 
@@ -258,7 +258,7 @@ def run_closed_loop(
     plan: Plan,
     controller: Controller,
     run: int,
-    config: Optional[ClosedLoopConfig] = None,
+    config: ClosedLoopConfig | None = None,
 ) -> ClosedLoopResult:
     """One closed-loop run (see the module docstring); never raises on a controller or truth
     failure (``meta["status"]`` says what stopped it)."""
@@ -371,8 +371,8 @@ def _dense_table(states: list, node: int, n: int) -> dict[str, np.ndarray]:
     return out
 
 
-def track(sc: Scenario, controller_name: str, run: int = 0, config: Optional[ClosedLoopConfig] = None,
-          plan: Optional[Plan] = None) -> tuple[Plan, ClosedLoopResult]:
+def track(sc: Scenario, controller_name: str, run: int = 0, config: ClosedLoopConfig | None = None,
+          plan: Plan | None = None) -> tuple[Plan, ClosedLoopResult]:
     """Make the plan (unless given) and fly one run with ``controller_name``."""
     config = config or closed_loop_config(sc, controller=controller_name)
     plan = plan or make_plan(sc, config)

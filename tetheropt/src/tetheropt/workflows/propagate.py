@@ -41,6 +41,7 @@ from ..ocp.costate import FlownCostates, add_gradient, adjoint_function, control
 from ..ocp.integrate import DEFAULT_BUDGET, Budget, IntegrationError, integrate
 from ..ocp.mesh import control_support
 from ..ocp.problem import OptimalControlProblem
+from ..ocp.signals import recording_signals
 from ..ocp.shooting import ShootingSolution
 from ..ocp.transcription import OCPSolution
 from ..tether.model import ChainModel
@@ -301,6 +302,21 @@ def clear_integrator_cache() -> None:
     _interval_run.cache_clear()
 
 
+def _cvodes_knots(controls: PiecewisePolynomial, plans: list, knots: np.ndarray, seg_k: np.ndarray, b: np.ndarray,
+                  x0: np.ndarray, qv: np.ndarray, lo: np.ndarray, hi: np.ndarray, opts: tuple, n: int) -> np.ndarray:
+    """The states at every knot by CVODES: interval by interval when the intervals show at most
+    :data:`MAX_PATTERNS` (grid, degree) patterns, else one segment integrator for every knot."""
+    if len({(grid, deg) for _, _, grid, deg in plans}) <= MAX_PATTERNS:
+        return _by_interval(controls, plans, knots.size, x0, qv, lo, hi, opts)
+    deg, coeffs = padded_coefficients(controls)
+    pars = np.column_stack(
+        [np.concatenate(([knots[i + 1] - knots[i], knots[i], b[k], b[k + 1]], qv, coeffs[k].ravel(order="F"),
+                         lo, hi)) for i, k in enumerate(seg_k)]
+    )
+    run = _segment_run(n, deg, *opts, knots.size - 1)
+    return np.column_stack([x0, np.asarray(run(x0, pars))])
+
+
 def propagate(
     model: ChainModel,
     q: np.ndarray,
@@ -346,16 +362,8 @@ def propagate(
     plans = interval_plans(controls, knots)
     opts = (float(rtol), float(atol), clip is not None, int(budget.max_steps))
     try:
-        if len({(grid, deg) for _, _, grid, deg in plans}) <= MAX_PATTERNS:
-            x_knots = _by_interval(controls, plans, knots.size, x0, qv, lo, hi, opts)
-        else:
-            deg, coeffs = padded_coefficients(controls)
-            pars = np.column_stack(
-                [np.concatenate(([knots[i + 1] - knots[i], knots[i], b[k], b[k + 1]], qv, coeffs[k].ravel(order="F"),
-                                 lo, hi)) for i, k in enumerate(seg_k)]
-            )
-            run = _segment_run(n, deg, *opts, knots.size - 1)
-            x_knots = np.column_stack([x0, np.asarray(run(x0, pars))])
+        with recording_signals():  # Ctrl-C inside CVODES is raised when the call returns
+            x_knots = _cvodes_knots(controls, plans, knots, seg_k, b, x0, qv, lo, hi, opts, n)
     except RuntimeError as err:
         return Propagation(t_eval, xs, us, False, f"CVODES: {str(err).splitlines()[-1]}")
     xs = x_knots[:, np.searchsorted(knots, t_eval)]
@@ -440,7 +448,8 @@ def flown_costates_cvodes(
                        int(budget.max_steps))
     acc0 = np.concatenate([final_costate(ocp, sol, x_knots[:, -1]), np.zeros(2 * nu)])
     try:
-        out = np.asarray(run(acc0, x_knots[:, :0:-1], pars[:, ::-1]))
+        with recording_signals():  # Ctrl-C inside CVODES is raised when the call returns
+            out = np.asarray(run(acc0, x_knots[:, :0:-1], pars[:, ::-1]))
     except RuntimeError as err:
         raise IntegrationError(f"adjoint integration failed: {str(err).splitlines()[-1]}") from None
     acc = np.column_stack([out[:, ::-1], acc0])  # at every knot, in time order
