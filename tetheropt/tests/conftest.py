@@ -19,6 +19,11 @@ from typing import Callable, Sequence
 import pytest
 
 
+def default_sigint() -> None:
+    """In the child before exec: SIGINT back to its default action."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 class Procs:
     """Start ``python -m tetheropt.cli ARGS`` and watch processes through ``/proc``."""
 
@@ -33,7 +38,11 @@ class Procs:
     def start(self, args: Sequence[str], cwd: Path) -> subprocess.Popen:
         """Start the command; its output goes to temporary files (read with :meth:`output`)."""
         out, err = tempfile.TemporaryFile("w+"), tempfile.TemporaryFile("w+")
-        p = subprocess.Popen(self.command(args), cwd=cwd, env=self.env, stdout=out, stderr=err, text=True)
+        # Ctrl-C handled as at a terminal, even when the test run itself was started in the
+        # background (a non-interactive shell starts background jobs with SIGINT ignored, and an
+        # ignored signal stays ignored across exec)
+        p = subprocess.Popen(self.command(args), cwd=cwd, env=self.env, stdout=out, stderr=err, text=True,
+                             preexec_fn=default_sigint)
         p.files = (out, err)
         self.started.append(p)
         return p

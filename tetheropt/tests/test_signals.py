@@ -13,6 +13,15 @@ import pytest
 from tetheropt.ocp.signals import recording_signals
 
 
+@pytest.fixture(autouse=True)
+def python_sigint():
+    """Python's Ctrl-C handler, whatever the test run inherited (a background job starts with
+    SIGINT ignored)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def slow_integrator() -> ca.Function:
     """A CVODES run that takes seconds: a stiff-ish oscillator over many periods, tight tolerances."""
     x = ca.SX.sym("x", 2)
@@ -39,13 +48,13 @@ def test_ctrl_c_inside_cvodes_is_raised_when_the_call_returns():
             integ(x0=[1.0, 0.0])
     timer.cancel()
     assert time.perf_counter() - start < 3 * one + 1.0
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored by the record
 
 
 def test_without_the_record_cvodes_turns_ctrl_c_into_a_failure():
     """Why the record exists: CasADi reports the interrupted right-hand side as its own error."""
     integ = slow_integrator()
     timer = interrupt_after(0.05)
-    with pytest.raises(RuntimeError, match="CV_RHSFUNC_FAIL"):
+    with pytest.raises(RuntimeError, match="CV_(RHSFUNC|LSETUP)_FAIL"):  # wherever the signal lands
         integ(x0=[1.0, 0.0])
     timer.cancel()
