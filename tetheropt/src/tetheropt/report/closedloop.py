@@ -137,7 +137,8 @@ def plot_histograms(rows: Sequence[Mapping], path: str | Path, plan_minutes: flo
         ax.set_ylabel("runs")
         ax.set_title(f"{_label(name)} ({v.size} runs)", fontsize=9)
         ax.legend(fontsize=7, loc="upper left")
-    axes[-1, 0].set_xlabel(column.replace("minutes_below_", "time below ").replace("m", " m") + " (min)")
+    threshold = column.removeprefix("minutes_below_").removesuffix("m")
+    axes[-1, 0].set_xlabel(f"time below {threshold} m (min)" if column.startswith("minutes_below_") else column)
     return save_figure(fig, path)
 
 
