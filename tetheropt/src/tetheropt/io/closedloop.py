@@ -30,7 +30,7 @@ import numpy as np
 
 from .errors import InputError
 from .outputs import RESULT_FORMAT
-from .results import jsonable, read_table, result_folder, write_table
+from .results import jsonable, read_result_json, read_table, result_folder, write_table
 
 FORMAT_VERSION = 1
 RUN_KIND = "closedloop"
@@ -52,12 +52,7 @@ def load_folder(folder: str | Path, kind: str) -> tuple[dict[str, Any], dict[str
     """``(meta, tables)`` of a folder written by :func:`save_folder` with this ``kind``."""
     folder = Path(folder)
     path = folder / "result.json"
-    if not path.is_file():
-        raise FileNotFoundError(f"{folder} is not a {kind} folder (no result.json)")
-    try:
-        meta = json.loads(path.read_text())
-    except ValueError as exc:
-        raise InputError(f"{path}: not readable as JSON ({exc})") from exc
+    meta = read_result_json(folder, kind)
     if not isinstance(meta, dict) or meta.get("kind") != kind or meta.get("format_version") != FORMAT_VERSION:
         got = meta if isinstance(meta, dict) else {}
         raise InputError(f"{path}: not a {kind} folder (kind {got.get('kind')!r}, format_version {got.get('format_version')!r})")

@@ -177,16 +177,24 @@ def save_result(result: RendezvousResult, out: str | Path, force: bool = False) 
     return Path(out)
 
 
+def read_result_json(folder: str | Path, what: str = "result") -> Any:
+    """The parsed ``result.json`` of ``folder``: :class:`FileNotFoundError` without one,
+    :class:`InputError` when it is not JSON (``what`` names the kind of folder expected)."""
+    folder = Path(folder)
+    meta_path = folder / "result.json"
+    if not meta_path.is_file():
+        raise FileNotFoundError(f"{folder} is not a {what} folder (no result.json)")
+    try:
+        return json.loads(meta_path.read_text())
+    except ValueError as exc:
+        raise InputError(f"{meta_path}: not readable as JSON ({exc})") from exc
+
+
 def load_result(folder: str | Path) -> RendezvousResult:
     """Load a folder written by :func:`save_result`."""
     folder = Path(folder)
     meta_path = folder / "result.json"
-    if not meta_path.is_file():
-        raise FileNotFoundError(f"{folder} is not a result folder (no result.json)")
-    try:
-        meta = json.loads(meta_path.read_text())
-    except ValueError as exc:
-        raise InputError(f"{meta_path}: not readable as JSON ({exc})") from exc
+    meta = read_result_json(folder)
     version = meta.get("format_version") if isinstance(meta, dict) else None
     if version not in READABLE_VERSIONS or (version >= 2 and meta.get("format") != RESULT_FORMAT):
         raise InputError(f"{meta_path}: not a tetheropt result (format_version {version!r})")
