@@ -228,4 +228,7 @@ __all__ = [
     "result_folder",
     "save_result",
     "load_result",
+    "read_result_json",
+    "jsonable",
+    "write_table",
 ]
