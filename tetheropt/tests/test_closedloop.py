@@ -199,6 +199,13 @@ def test_cli_track_writes_the_run_and_its_figures(tmp_path, capsys):
         assert (out / f).is_file(), f
     assert (out / "plan" / "result.json").is_file()
     assert main(["track", str(path), "--out", str(out), "--no-plots"]) == 2  # exists: not replaced without --force
+    # the run folder with its plan sub-folder is tetheropt's: --force replaces it, but not a
+    # folder holding a file tetheropt did not write (also inside the plan)
+    assert main(["track", str(path), "--out", str(out), "--no-plots", "--force"]) == 0
+    assert (out / "plan" / "result.json").is_file() and not (out / "distance.png").exists()
+    (out / "plan" / "notes.txt").write_text("mine")
+    assert main(["track", str(path), "--out", str(out), "--no-plots", "--force"]) == 2
+    assert (out / "plan" / "notes.txt").read_text() == "mine"
 
 
 def test_montecarlo_local_and_dask_agree_and_resume(tmp_path, capsys):

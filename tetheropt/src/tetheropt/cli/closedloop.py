@@ -65,9 +65,10 @@ def _minutes(v) -> str:
 
 def cmd_track(args: argparse.Namespace) -> int:
     from ..control.config import closed_loop_config
-    from ..control.plan import load_plan, save_plan
-    from ..io.closedloop import load_run, save_run
+    from ..control.plan import load_plan, write_plan
+    from ..io.closedloop import load_run, write_run
     from ..io.outputs import claim_result_folder
+    from ..io.results import result_folder
     from ..workflows.closedloop import build_controller, make_plan, run_closed_loop
 
     sc = scenario_from_args(args)
@@ -89,9 +90,19 @@ def cmd_track(args: argparse.Namespace) -> int:
     controller = build_controller(name, sc, config)
     print("  flying the run in the truth simulator ...", flush=True)
     result = run_closed_loop(sc, plan, controller, args.run, config)
-    save_run(result, out, force=args.force)
-    save_plan(plan, out / "plan", force=True)
-    result = load_run(out)  # figures and the summary from the saved folder
+    figs: list[Path] = []
+    with result_folder(out, args.force) as staging:  # the run, its plan and its figures: one atomic folder
+        write_run(result, staging)
+        write_plan(plan, staging / "plan")
+        result = load_run(staging)  # figures and the summary from the saved folder
+        if not args.no_plots:
+            from ..report.closedloop import animate_run, plot_resolve_times, plot_run
+
+            figs.append(plot_run(result, staging / "distance.png", load_plan(staging / "plan")))
+            if name == "mpc":
+                figs.append(plot_resolve_times([result], staging / "resolve_times.png"))
+            if args.gif:
+                figs.append(animate_run(result, staging / "animation.gif"))
     m = result.metrics
     print(f"run             status {result.meta['status']}{': ' + result.meta['error'].splitlines()[0] if result.meta.get('error') else ''}")
     print(f"closest         {m.get('min_distance_m', float('nan')):.3f} m; final {m.get('final_distance_m', float('nan')):.1f} m")
@@ -106,18 +117,8 @@ def cmd_track(args: argparse.Namespace) -> int:
               f"({m['resolve_p95_fraction_of_sample']:.3f} of the sample), max {m['resolve_s_max']:.3f} s; "
               f"iterations median {m['resolve_iterations_median']:.0f}, max {m['resolve_iterations_max']}; "
               f"failures {m['resolve_failures']}, fallbacks {m['resolve_fallbacks']}")
-    if not args.no_plots:
-        from ..io.results import seal_result_folder
-        from ..report.closedloop import animate_run, plot_resolve_times, plot_run
-
-        figs = [plot_run(result, out / "distance.png", load_plan(out / "plan"))]
-        if name == "mpc":
-            figs.append(plot_resolve_times([result], out / "resolve_times.png"))
-        if args.gif:
-            figs.append(animate_run(result, out / "animation.gif"))
-        seal_result_folder(out)
-        for f in figs:
-            print(f"figure          {f}")
+    for f in figs:
+        print(f"figure          {out / f.name}")
     print(f"results         {out}/result.json, samples.csv, dense.csv, plan/ ({time.perf_counter() - start:.0f} s)")
     return 0 if result.ok else EXIT_INCOMPLETE
 

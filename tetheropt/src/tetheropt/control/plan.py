@@ -21,7 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from ..io.closedloop import load_folder, save_folder
+from ..io.closedloop import load_folder, save_folder, write_folder
+from ..io.results import seal_result_folder
 
 PLAN_KIND = "plan"
 
@@ -87,8 +88,8 @@ class Plan:
         return self.u[:, i].copy()
 
 
-def save_plan(plan: Plan, out: str | Path, force: bool = False) -> Path:
-    """Write ``plan`` to the folder ``out`` atomically (``result.json`` + CSV tables)."""
+def plan_tables(plan: Plan) -> tuple[dict[str, Any], dict[str, dict[str, np.ndarray]]]:
+    """``(meta, tables)`` of a plan folder."""
     n = plan.n
     meta = {
         "tension_unit_N": plan.tension_unit_N,
@@ -103,7 +104,21 @@ def save_plan(plan: Plan, out: str | Path, force: bool = False) -> Path:
                **{f"T{j + 1}": plan.tension[j] for j in range(n)}}
     tables = {"grid": grid, "samples": samples, "dense": plan.dense}
     tables.update({f"nlp_{k}": {k: v} for k, v in plan.solution.items()})
-    return save_folder(out, PLAN_KIND, meta, tables, force)
+    return meta, tables
+
+
+def write_plan(plan: Plan, folder: str | Path) -> Path:
+    """Write ``plan`` into the new sub-folder ``folder`` of a staging folder (e.g. a run's, see
+    ``tetheropt track``), sealed: a complete result folder of its own, which the parent's
+    record lists and ``--force`` may replace with it."""
+    folder = write_folder(folder, PLAN_KIND, *plan_tables(plan))
+    seal_result_folder(folder)
+    return folder
+
+
+def save_plan(plan: Plan, out: str | Path, force: bool = False) -> Path:
+    """Write ``plan`` to the folder ``out`` atomically (``result.json`` + CSV tables)."""
+    return save_folder(out, PLAN_KIND, *plan_tables(plan), force)
 
 
 def load_plan(folder: str | Path) -> Plan:
@@ -128,4 +143,4 @@ def load_plan(folder: str | Path) -> Plan:
     )
 
 
-__all__ = ["Plan", "load_plan", "save_plan"]
+__all__ = ["Plan", "load_plan", "plan_tables", "save_plan", "write_plan"]

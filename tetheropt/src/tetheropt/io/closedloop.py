@@ -36,15 +36,24 @@ FORMAT_VERSION = 1
 RUN_KIND = "closedloop"
 
 
+def write_folder(folder: str | Path, kind: str, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]]) -> Path:
+    """Write ``result.json`` (``meta`` with ``kind`` and the table names) and one CSV per table
+    into ``folder`` (created: a staging folder of :func:`tetheropt.io.results.result_folder`,
+    which records its files when it is committed, or a sub-folder of one: e.g. :func:`tetheropt.control.plan.write_plan`)."""
+    folder = Path(folder)
+    folder.mkdir(exist_ok=True)
+    head = {"format": RESULT_FORMAT, "kind": kind, "format_version": FORMAT_VERSION, "tables": list(tables), **meta}
+    (folder / "result.json").write_text(json.dumps(jsonable(head), indent=2, allow_nan=False))
+    for name, columns in tables.items():
+        write_table(folder / f"{name}.csv", columns)
+    return folder
+
+
 def save_folder(out: str | Path, kind: str, meta: dict[str, Any], tables: dict[str, dict[str, np.ndarray]],
                 force: bool = False) -> Path:
-    """Write ``result.json`` (``meta`` with ``kind`` and the table names) and one CSV per table
-    into the folder ``out``, atomically (see the module docstring)."""
-    head = {"format": RESULT_FORMAT, "kind": kind, "format_version": FORMAT_VERSION, "tables": list(tables), **meta}
+    """:func:`write_folder` into the folder ``out``, atomically (see the module docstring)."""
     with result_folder(out, force) as staging:
-        (staging / "result.json").write_text(json.dumps(jsonable(head), indent=2, allow_nan=False))
-        for name, columns in tables.items():
-            write_table(staging / f"{name}.csv", columns)
+        write_folder(staging, kind, meta, tables)
     return Path(out)
 
 
@@ -88,9 +97,16 @@ class ClosedLoopResult:
         return self.meta.get("status") == "ok"
 
 
+def write_run(result: ClosedLoopResult, folder: str | Path) -> Path:
+    """Write a run into ``folder`` (see :func:`write_folder`)."""
+    return write_folder(folder, RUN_KIND, result.meta, {"samples": result.samples, "dense": result.dense})
+
+
 def save_run(result: ClosedLoopResult, out: str | Path, force: bool = False) -> Path:
     """Write a run to the folder ``out`` atomically."""
-    return save_folder(out, RUN_KIND, result.meta, {"samples": result.samples, "dense": result.dense}, force)
+    with result_folder(out, force) as staging:
+        write_run(result, staging)
+    return Path(out)
 
 
 def load_run(folder: str | Path) -> ClosedLoopResult:
@@ -101,4 +117,4 @@ def load_run(folder: str | Path) -> ClosedLoopResult:
     return ClosedLoopResult(meta, tables.get("samples", {}), tables.get("dense", {}))
 
 
-__all__ = ["ClosedLoopResult", "load_folder", "load_run", "save_folder", "save_run"]
+__all__ = ["ClosedLoopResult", "load_folder", "load_run", "save_folder", "save_run", "write_folder", "write_run"]

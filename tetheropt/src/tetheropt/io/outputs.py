@@ -129,6 +129,8 @@ def result_folder_problem(p: Path) -> Optional[str]:
         allowed = set(meta.get("files") or ()) | {"result.json"}
 
         def ours(e: os.DirEntry) -> bool:
+            if e.is_dir(follow_symlinks=False):  # a recorded sub-folder, itself a complete result folder
+                return e.name + "/" in allowed and result_folder_problem(Path(e.path)) is None
             return e.is_file() and e.name in allowed
 
     elif meta.get("format_version") == 1 and {"scenario", "solver", "mesh", "summary"} <= set(meta):

@@ -150,11 +150,12 @@ def write_result(result: RendezvousResult, folder: str | Path) -> None:
 
 
 def seal_result_folder(folder: str | Path) -> None:
-    """Record every file of ``folder`` (data and figures) in its ``result.json`` (atomically):
-    what ``--force`` may replace later (:func:`tetheropt.io.outputs.result_folder_problem`)."""
+    """Record every file of ``folder`` (data and figures) and every sub-folder (``"name/"``, itself
+    a sealed result folder, e.g. a run's plan) in its ``result.json`` (atomically): what
+    ``--force`` may replace later (:func:`tetheropt.io.outputs.result_folder_problem`)."""
     folder = Path(folder)
     meta = json.loads((folder / "result.json").read_text())
-    meta["files"] = sorted(p.name for p in folder.iterdir() if p.is_file())
+    meta["files"] = sorted(p.name + ("/" if p.is_dir() else "") for p in folder.iterdir() if p.is_file() or p.is_dir())
     write_atomic_text(folder / "result.json", json.dumps(meta, indent=2, allow_nan=False))
 
 
