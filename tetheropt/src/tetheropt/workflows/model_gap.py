@@ -19,7 +19,6 @@ from typing import Optional
 
 import numpy as np
 
-from ..ocp.integrate import IntegrationError, integrate
 from ..sim import (
     ActuatorErrors,
     SimStats,
@@ -32,6 +31,7 @@ from ..sim import (
 )
 from ..tether.geometry import evaluate as geometry_evaluate
 from ..tether.model import ChainModel, mass_ratios
+from .propagate import zoh_propagate
 
 
 @dataclass(frozen=True)
@@ -60,21 +60,10 @@ class ModelGap:
 def control_model_zoh(system: TruthSystem, x0: np.ndarray, nu0: float, tensions: np.ndarray, dt_s: float) -> np.ndarray:
     """Control-model states at the sample ends (``K + 1, 4 n``) for nondimensional ``tensions``
     (``K, n``) held for ``dt_s`` seconds each, from ``x0`` at ``nu0``."""
-    n = system.n
-    model = ChainModel(n)
-    q = mass_ratios(system.masses_kg)
-    dnu = dt_s * system.omega
-    x = np.asarray(x0, dtype=float).copy()
-    out = [x.copy()]
-    for k, u in enumerate(np.asarray(tensions, dtype=float)):
-        a = nu0 + k * dnu
-        res = integrate(model.numpy_rhs(lambda t, x, u=u: u, q), (a, a + dnu), x, rtol=1e-12, atol=1e-13,
-                        what=f"control-model propagation of sample {k}")
-        if not res.success:
-            raise IntegrationError(f"control-model propagation failed in sample {k}: {res.message}")
-        x = res.y[:, -1]
-        out.append(x.copy())
-    return np.array(out)
+    tensions = np.atleast_2d(np.asarray(tensions, dtype=float))
+    breaks = nu0 + np.arange(tensions.shape[0] + 1) * (dt_s * system.omega)
+    x, _ = zoh_propagate(ChainModel(system.n), mass_ratios(system.masses_kg), breaks, tensions.T, x0, breaks)
+    return x.T
 
 
 def model_gap(

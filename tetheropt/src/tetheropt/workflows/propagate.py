@@ -41,8 +41,8 @@ from ..ocp.costate import FlownCostates, add_gradient, adjoint_function, control
 from ..ocp.integrate import DEFAULT_BUDGET, Budget, IntegrationError, integrate
 from ..ocp.mesh import control_support
 from ..ocp.problem import OptimalControlProblem
-from ..ocp.signals import recording_signals
 from ..ocp.shooting import ShootingSolution
+from ..ocp.signals import recording_signals
 from ..ocp.transcription import OCPSolution
 from ..tether.model import ChainModel
 from .verify import Propagation
@@ -512,6 +512,50 @@ def _adjoint_run(
     one = ca.Function("adjoint_step", [acc, x_end, pm], [zf[nx:]])
     return one.mapaccum("adjoint_steps", segments)
 
+
+
+def zoh_propagate(
+    model: ChainModel, q: np.ndarray, breaks: np.ndarray, u: np.ndarray, x0: np.ndarray, t_eval: np.ndarray,
+    rtol: float = 1e-12, atol: float = 1e-13, lag: float = 0.0, T0: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Control-model states (``4 n``, ``len(t_eval)``) and tensions (``n``, ``len(t_eval)``)
+    under the commands ``u`` (``n, K``) held on the intervals ``[breaks_i, breaks_{i+1}]``, from
+    ``x0`` at ``breaks_0``; the tensions follow the commands through a first-order lag ``lag``
+    (nondimensional; exact exponentials; ``T0``: the tensions at the start, default ``u[:, 0]``;
+    ``lag = 0``: the commands themselves). DOP853 interval by interval with dense output. Times
+    outside the breaks are clamped to them (a grid computed another way may overshoot the last
+    break by rounding)."""
+    breaks = np.asarray(breaks, dtype=float)
+    t_eval = np.clip(np.asarray(t_eval, dtype=float), breaks[0], breaks[-1])
+    K = u.shape[1]
+    which = np.clip(np.searchsorted(breaks, t_eval, side="right") - 1, 0, K - 1)
+    out = np.full((model.n_x, t_eval.size), np.nan)
+    tens = np.full((u.shape[0], t_eval.size), np.nan)
+    x = np.asarray(x0, dtype=float).copy()
+    T = np.asarray(u[:, 0] if T0 is None else T0, dtype=float).copy()
+
+    def tension(t: np.ndarray, a: float, Ta: np.ndarray, ui: np.ndarray) -> np.ndarray:
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if lag <= 0:
+            return np.repeat(ui[:, None], t.size, axis=1)
+        return ui[:, None] + (Ta - ui)[:, None] * np.exp(-(t - a) / lag)[None, :]
+
+    for i in range(K):
+        a, b, ui = breaks[i], breaks[i + 1], np.asarray(u[:, i], dtype=float)
+        sel = which == i
+        if b <= a:
+            out[:, sel], tens[:, sel] = x[:, None], T[:, None]
+            continue
+        res = integrate(model.numpy_rhs(lambda t, y, a=a, Ta=T, ui=ui: tension(t, a, Ta, ui)[:, 0], q), (a, b), x,
+                        rtol=rtol, atol=atol, dense_output=True, what=f"control-model propagation of plan interval {i}")
+        if not res.success or not np.all(np.isfinite(res.y)):
+            raise IntegrationError(f"control-model propagation failed in interval {i}: {res.message}")
+        if sel.any():
+            out[:, sel] = res.sol(t_eval[sel])
+            tens[:, sel] = tension(t_eval[sel], a, T, ui)
+        x = res.y[:, -1]
+        T = tension(b, a, T, ui)[:, 0]
+    return out, tens
 
 
 def _dop853(
