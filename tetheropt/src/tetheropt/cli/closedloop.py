@@ -20,6 +20,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from pathlib import Path
 
 from .common import non_negative_int, nonempty_str, output_dir, positive_float, positive_int, scenario_from_args
 
@@ -126,13 +127,11 @@ def cmd_track(args: argparse.Namespace) -> int:
 def cmd_montecarlo(args: argparse.Namespace) -> int:
     from ..control.config import closed_loop_config
     from ..studies.executors import make_backend
-    from ..studies.montecarlo import MonteCarloError, run_montecarlo, statistics
+    from ..studies.montecarlo import MonteCarloError, check_runs, run_montecarlo, statistics
 
     sc = scenario_from_args(args)
     config = closed_loop_config(sc)
-    runs = config.control.montecarlo_runs if args.runs is None else args.runs
-    if runs < 1:
-        raise MonteCarloError(f"--runs: a Monte-Carlo needs at least one run, got {runs}")
+    runs = check_runs(config.control.montecarlo_runs if args.runs is None else args.runs)  # before any worker starts
     out = output_dir(args, sc, "montecarlo")
     if out.exists() and any(out.iterdir()) and not args.force:
         raise MonteCarloError(f"{out} exists; --force resumes the study there (finished runs are kept), or choose another --out")

@@ -166,12 +166,18 @@ def check_controllers(controllers: Sequence[str]) -> list[str]:
     return names
 
 
+def check_runs(runs: int) -> int:
+    """``runs`` if it is a whole number >= 1 (:class:`MonteCarloError` naming ``--runs`` otherwise)."""
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise MonteCarloError(f"--runs: a Monte-Carlo needs at least one run, got {runs!r}")
+    return runs
+
+
 def prepare_study(sc: Scenario, controllers: Sequence[str], runs: int, out: str | Path, plan: Plan | None = None,
                   progress=None) -> tuple[Path, Plan, dict[str, Any]]:
     """Validate the study, claim or resume the folder ``out`` and make (or load) its plan."""
     names = check_controllers(controllers)
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise MonteCarloError(f"--runs: a Monte-Carlo needs at least one run, got {runs!r}")
+    check_runs(runs)
     config = closed_loop_config(sc)  # every closed-loop key validated before anything runs
     out = Path(out)
     head = {"scenario": sc.to_dict(), "controllers": names, "runs": runs, "seed": config.uncertainty.seed}
