@@ -17,7 +17,6 @@ from ..io.errors import InputError
 from ..io.outputs import OutputExistsError, check_output_file, check_output_path, claim_result_folder
 from ..io.results import RendezvousResult, load_result
 from ..ocp.integrate import DEFAULT_BUDGET, IntegrationError
-from ..sim.config import ConfigError
 from ..tether.scenario import Scenario, load_scenario
 from .common import (
     EXIT_CODES,
@@ -260,7 +259,10 @@ def _classify(exc: BaseException) -> tuple[int, str]:
         return EXIT_TERMINATED, "stopped by SIGTERM"
     if isinstance(exc, KeyboardInterrupt):
         return EXIT_INTERRUPTED, "interrupted"
-    if isinstance(exc, (InputError, ConfigError)):  # ConfigError: a closed-loop key (sim stays free of io)
+    # a closed-loop key (the truth simulator's ConfigError: sim stays free of io); looked up only
+    # if the simulator was imported, so that every command's start-up does not import it
+    sim_config = sys.modules.get("tetheropt.sim.config")
+    if isinstance(exc, InputError) or (sim_config is not None and isinstance(exc, sim_config.ConfigError)):
         return EXIT_INPUT, f"error: {exc}"
     if isinstance(exc, OSError):  # the file system said no: the message names the file
         return EXIT_INPUT, f"error: {exc}"
