@@ -22,7 +22,15 @@ import math
 import time
 from pathlib import Path
 
-from .common import non_negative_int, nonempty_str, output_dir, positive_float, positive_int, scenario_from_args
+from .common import (
+    non_negative_int,
+    nonempty_str,
+    output_dir,
+    positive_float,
+    positive_int,
+    progress_printer,
+    scenario_from_args,
+)
 
 EXIT_INCOMPLETE = 3
 CONTROLLER_CHOICES = ("openloop", "lqr", "mpc")
@@ -90,7 +98,7 @@ def cmd_track(args: argparse.Namespace) -> int:
           f"nominal {pm['minutes_below_1m']:.2f} / {pm['minutes_below_10m']:.2f} / {pm['minutes_below_40m']:.2f} min below 1 / 10 / 40 m")
     controller = build_controller(name, sc, config)
     print("  flying the run in the truth simulator ...", flush=True)
-    result = run_closed_loop(sc, plan, controller, args.run, config)
+    result = run_closed_loop(sc, plan, controller, args.run, config, progress=progress_printer(args))
     figs: list[Path] = []
     with result_folder(out, args.force) as staging:  # the run, its plan and its figures: one atomic folder
         write_run(result, staging)

@@ -46,6 +46,7 @@ from ..sim.measure import hill_view
 from ..tether.metrics import proximity_metrics
 from ..tether.rendezvous import RendezvousProblem, build_problem
 from ..tether.scenario import Scenario
+from .progress import ProgressCallback, report
 from .propagate import zoh_propagate
 from .solve import distance_m, result_solution, solve_scenario
 
@@ -213,9 +214,11 @@ def run_closed_loop(
     controller: Controller,
     run: int,
     config: ClosedLoopConfig | None = None,
+    progress: ProgressCallback | None = None,
 ) -> ClosedLoopResult:
     """One closed-loop run (see the module docstring); never raises on a controller or truth
-    failure (``meta["status"]`` says what stopped it)."""
+    failure (``meta["status"]`` says what stopped it). ``progress``: one ``"sample"`` event per
+    control sample flown (:mod:`tetheropt.workflows.progress`)."""
     config = config or closed_loop_config(sc)
     ctl, n, node = config.control, sc.n, sc.capture_node
     start = time.perf_counter()
@@ -267,6 +270,8 @@ def run_closed_loop(
             rows.append(row | {f"applied{j + 1}_N": np.nan for j in range(n)} | _extremes(None, n))
             break
         rec = sim.records[-1]
+        report(progress, "sample", f"sample {k + 1} of {N}: t = {meas.t_s / 60.0:+.2f} min, true distance "
+               f"{row['true_distance_m']:.2f} m ({st or controller.name})", k + 1, N)
         row.update({f"applied{j + 1}_N": rec.applied[j] for j in range(n)})
         row.update(_extremes(rec, n))
         rows.append(row)

@@ -13,7 +13,8 @@ stderr (IPOPT iterations at most once a second) unless ``--quiet``::
 Stages: ``"ipopt"`` (an IPOPT iteration: ``step`` = iteration, ``total`` = ``solver.max_iter``),
 ``"refine"`` (a refinement iteration finished: ``step`` of at most ``total``), ``"verify"``
 (the independent propagation starts), ``"start"`` (a multi-start run finished: ``step`` of
-``total``), ``"case"`` (a sweep case finished), ``"reproduce"`` (a step of the reproduction).
+``total``), ``"case"`` (a sweep case finished), ``"reproduce"`` (a step of the reproduction),
+``"sample"`` (a closed-loop control sample flown: ``step`` of ``total``).
 A callback must be quick; an exception it raises stops the run.
 """
 
